@@ -1,0 +1,5 @@
+# Layers, each depending only on those above it in this list.
+add_subdirectory(core)
+add_subdirectory(risk)
+add_subdirectory(data)
+add_subdirectory(cli)

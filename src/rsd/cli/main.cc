@@ -1,0 +1,35 @@
+// rsd: risk-sensitive offline RL with diffusion planning. One program, one subcommand per task.
+#include <CLI/CLI.hpp>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <exception>
+
+#include "rsd/cli/commands.h"
+#include "rsd/core/error.h"
+#include "rsd/core/log.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"rsd: risk-sensitive offline RL with diffusion planning (RS-Diffuser)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("rsd ") + RSD_VERSION);
+  int verbosity = 1;
+  app.add_option("-v,--verbosity", verbosity, "0 warnings only, 1 info, 2 debug")->default_val(1);
+
+  rsd::cli::CommandRegistry commands;
+  rsd::cli::RegisterDataCommands(app, commands);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    rsd::core::InitLogging(verbosity);
+    commands.RunSelected();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

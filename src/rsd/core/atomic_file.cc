@@ -1,0 +1,75 @@
+#include "rsd/core/atomic_file.h"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <fstream>
+#include <sstream>
+
+#include "rsd/core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::core {
+namespace {
+
+fs::path TempSibling(const fs::path& path) {
+  static std::atomic<int> counter{0};
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  return dir / fmt::format(".{}.tmp-{}-{}", path.filename().string(), getpid(), counter++);
+}
+
+}  // namespace
+
+void WriteAtomic(const fs::path& path, const std::function<void(const fs::path&)>& write) {
+  if (path.has_parent_path()) {
+    std::error_code ec;
+    fs::create_directories(path.parent_path(), ec);
+    RSD_CHECK(!ec, "cannot create directory {}: {}", path.parent_path().string(), ec.message());
+  }
+  const fs::path temp = TempSibling(path);
+  try {
+    write(temp);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(temp, ignored);
+    throw;
+  }
+  std::error_code ec;
+  if (fs::is_directory(temp) && fs::exists(path)) {
+    // rename() cannot replace a non-empty directory: move the old one aside first, then drop it.
+    const fs::path old = TempSibling(path);
+    fs::rename(path, old, ec);
+    RSD_CHECK(!ec, "cannot replace {}: {}", path.string(), ec.message());
+    fs::rename(temp, path, ec);
+    RSD_CHECK(!ec, "cannot move {} to {}: {}", temp.string(), path.string(), ec.message());
+    fs::remove_all(old, ec);
+    return;
+  }
+  fs::rename(temp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove_all(temp, ignored);
+    RSD_FAIL("cannot move {} to {}: {}", temp.string(), path.string(), ec.message());
+  }
+}
+
+void WriteFileAtomic(const fs::path& path, std::string_view contents) {
+  WriteAtomic(path, [&](const fs::path& temp) {
+    std::ofstream out(temp, std::ios::binary);
+    RSD_CHECK(out.good(), "cannot open {} for writing", temp.string());
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    RSD_CHECK(out.good(), "writing {} failed (disk full?)", path.string());
+  });
+}
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  RSD_CHECK(in.good(), "cannot read {}: no such file or not readable", path.string());
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+}  // namespace rsd::core

@@ -1,0 +1,253 @@
+#include "rsd/core/config.h"
+
+#include <set>
+#include <sstream>
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+
+namespace rsd::core {
+
+struct Config::State {
+  std::string source;         // file name, for messages
+  toml::table given;          // file contents plus overrides
+  toml::table resolved;       // every key read, with the value used
+  std::set<std::string> used;
+};
+
+namespace {
+
+std::vector<std::string> SplitKey(std::string_view key) {
+  std::vector<std::string> parts;
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    parts.emplace_back(key.substr(start, dot == std::string_view::npos ? key.npos : dot - start));
+    if (dot == std::string_view::npos) break;
+    start = dot + 1;
+  }
+  for (const auto& part : parts) {
+    RSD_CHECK(!part.empty(), "config key '{}' has an empty part; write it as section.key", key);
+  }
+  return parts;
+}
+
+// Returns the table that holds the last part of `key`, creating intermediate tables.
+toml::table& ParentTable(toml::table& root, const std::vector<std::string>& parts,
+                         std::string_view key) {
+  toml::table* table = &root;
+  for (size_t i = 0; i + 1 < parts.size(); ++i) {
+    toml::node* child = table->get(parts[i]);
+    if (child == nullptr) {
+      table->insert(parts[i], toml::table{});
+      child = table->get(parts[i]);
+    }
+    RSD_CHECK(child->is_table(), "config key '{}': '{}' is a value, not a section", key, parts[i]);
+    table = child->as_table();
+  }
+  return *table;
+}
+
+const toml::node* Find(const toml::table& root, std::string_view key) {
+  const toml::table* table = &root;
+  const auto parts = SplitKey(key);
+  for (size_t i = 0; i < parts.size(); ++i) {
+    const toml::node* child = table->get(parts[i]);
+    if (child == nullptr) return nullptr;
+    if (i + 1 == parts.size()) return child;
+    if (!child->is_table()) return nullptr;
+    table = child->as_table();
+  }
+  return nullptr;
+}
+
+std::string TypeName(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::integer: return "integer";
+    case toml::node_type::floating_point: return "float";
+    case toml::node_type::boolean: return "boolean";
+    case toml::node_type::string: return "string";
+    case toml::node_type::array: return "array";
+    case toml::node_type::table: return "section";
+    default: return "date/time";
+  }
+}
+
+void CollectLeaves(const toml::table& table, const std::string& prefix,
+                   std::vector<std::string>& out) {
+  for (const auto& [name, node] : table) {
+    const std::string key = prefix.empty() ? std::string(name.str()) : prefix + "." + std::string(name.str());
+    if (const toml::table* sub = node.as_table()) {
+      CollectLeaves(*sub, key, out);
+    } else {
+      out.push_back(key);
+    }
+  }
+}
+
+}  // namespace
+
+Config::Config() : state_(std::make_unique<State>()) {}
+Config::~Config() = default;
+Config::Config(Config&&) noexcept = default;
+Config& Config::operator=(Config&&) noexcept = default;
+Config::Config(const Config& other) : state_(std::make_unique<State>(*other.state_)) {}
+Config& Config::operator=(const Config& other) {
+  state_ = std::make_unique<State>(*other.state_);
+  return *this;
+}
+
+Config Config::FromString(std::string_view toml_text, std::string_view source_name) {
+  Config config;
+  config.state_->source = std::string(source_name);
+  try {
+    config.state_->given = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    RSD_FAIL("config {}: {} (line {}, column {})", source_name, e.description(),
+             e.source().begin.line, e.source().begin.column);
+  }
+  return config;
+}
+
+Config Config::FromFile(const std::filesystem::path& path) {
+  RSD_CHECK(std::filesystem::exists(path), "config file {} does not exist; presets live in configs/",
+            path.string());
+  return FromString(ReadFile(path), path.string());
+}
+
+void Config::Override(std::string_view assignment) {
+  const size_t eq = assignment.find('=');
+  RSD_CHECK(eq != std::string_view::npos && eq > 0,
+            "--set '{}' is not of the form section.key=value", assignment);
+  const std::string key(assignment.substr(0, eq));
+  const std::string value_text(assignment.substr(eq + 1));
+  // Parse the value as TOML; a bare word such as cvar:0.1 becomes a string.
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + value_text);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("v", value_text);
+  }
+  toml::node& value = *parsed.get("v");
+  const auto parts = SplitKey(key);
+  toml::table& parent = ParentTable(state_->given, parts, key);
+  if (const toml::node* existing = parent.get(parts.back())) {
+    const bool int_for_float = existing->is_floating_point() && value.is_integer();
+    RSD_CHECK(existing->type() == value.type() || int_for_float,
+              "--set {}: the config has a {} there, but '{}' is a {}", key, TypeName(*existing),
+              value_text, TypeName(value));
+  }
+  parent.insert_or_assign(parts.back(), std::move(value));
+}
+
+void Config::Override(const std::vector<std::string>& assignments) {
+  for (const auto& a : assignments) Override(a);
+}
+
+bool Config::Has(std::string_view key) const { return Find(state_->given, key) != nullptr; }
+
+namespace {
+template <typename T>
+void Record(toml::table& resolved, std::string_view key, T value) {
+  const auto parts = SplitKey(key);
+  ParentTable(resolved, parts, key).insert_or_assign(parts.back(), std::move(value));
+}
+}  // namespace
+
+double Config::GetDouble(std::string_view key, double default_value) {
+  state_->used.emplace(key);
+  double value = default_value;
+  if (const toml::node* node = Find(state_->given, key)) {
+    if (node->is_integer()) {
+      value = static_cast<double>(node->as_integer()->get());
+    } else {
+      RSD_CHECK(node->is_floating_point(), "config {}: '{}' must be a number, got a {}",
+                state_->source, key, TypeName(*node));
+      value = node->as_floating_point()->get();
+    }
+  }
+  Record(state_->resolved, key, value);
+  return value;
+}
+
+int64_t Config::GetInt(std::string_view key, int64_t default_value) {
+  state_->used.emplace(key);
+  int64_t value = default_value;
+  if (const toml::node* node = Find(state_->given, key)) {
+    RSD_CHECK(node->is_integer(), "config {}: '{}' must be an integer, got a {}", state_->source,
+              key, TypeName(*node));
+    value = node->as_integer()->get();
+  }
+  Record(state_->resolved, key, value);
+  return value;
+}
+
+bool Config::GetBool(std::string_view key, bool default_value) {
+  state_->used.emplace(key);
+  bool value = default_value;
+  if (const toml::node* node = Find(state_->given, key)) {
+    RSD_CHECK(node->is_boolean(), "config {}: '{}' must be true or false, got a {}",
+              state_->source, key, TypeName(*node));
+    value = node->as_boolean()->get();
+  }
+  Record(state_->resolved, key, value);
+  return value;
+}
+
+std::string Config::GetString(std::string_view key, std::string_view default_value) {
+  state_->used.emplace(key);
+  std::string value(default_value);
+  if (const toml::node* node = Find(state_->given, key)) {
+    RSD_CHECK(node->is_string(), "config {}: '{}' must be a string, got a {}", state_->source, key,
+              TypeName(*node));
+    value = node->as_string()->get();
+  }
+  Record(state_->resolved, key, value);
+  return value;
+}
+
+std::vector<int64_t> Config::GetIntList(std::string_view key,
+                                        const std::vector<int64_t>& default_value) {
+  state_->used.emplace(key);
+  std::vector<int64_t> value = default_value;
+  if (const toml::node* node = Find(state_->given, key)) {
+    RSD_CHECK(node->is_array(), "config {}: '{}' must be an array of integers, got a {}",
+              state_->source, key, TypeName(*node));
+    value.clear();
+    for (const toml::node& item : *node->as_array()) {
+      RSD_CHECK(item.is_integer(), "config {}: '{}' must hold integers only", state_->source, key);
+      value.push_back(item.as_integer()->get());
+    }
+  }
+  toml::array array;
+  for (int64_t v : value) array.push_back(v);
+  Record(state_->resolved, key, std::move(array));
+  return value;
+}
+
+void Config::CheckAllUsed() const {
+  std::vector<std::string> leaves;
+  CollectLeaves(state_->given, "", leaves);
+  std::vector<std::string> unknown;
+  for (const auto& key : leaves) {
+    if (state_->used.count(key) == 0) unknown.push_back(key);
+  }
+  RSD_CHECK(unknown.empty(),
+            "config {}: unknown key(s) {}; check the spelling against the preset files in configs/",
+            state_->source, fmt::join(unknown, ", "));
+}
+
+std::string Config::ResolvedToml() const {
+  std::ostringstream out;
+  out << toml::toml_formatter(state_->resolved) << "\n";
+  return out.str();
+}
+
+void Config::WriteResolved(const std::filesystem::path& path) const {
+  WriteFileAtomic(path, ResolvedToml());
+}
+
+}  // namespace rsd::core

@@ -1,0 +1,93 @@
+#include "rsd/data/window_sampler.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "rsd/core/error.h"
+
+namespace rsd::data {
+
+WindowSampler::WindowSampler(const OfflineDataset& dataset, int horizon,
+                             std::vector<double> returns_to_go, const Normalizer& normalizer,
+                             uint64_t seed)
+    : horizon_(horizon),
+      obs_dim_(dataset.obs_dim),
+      act_dim_(dataset.act_dim),
+      normalized_obs_(dataset.observations),
+      actions_(dataset.actions),
+      returns_to_go_(std::move(returns_to_go)),
+      rng_(seed) {
+  RSD_CHECK(horizon >= 1, "plan horizon must be at least 1, got {}", horizon);
+  RSD_CHECK(static_cast<int64_t>(returns_to_go_.size()) == dataset.size(),
+            "returns-to-go have {} rows, the dataset {}", returns_to_go_.size(), dataset.size());
+  RSD_CHECK(normalizer.dim() == obs_dim_, "normalizer width {} does not match observations ({})",
+            normalizer.dim(), obs_dim_);
+  normalizer.NormalizeInPlace(normalized_obs_);
+  const int64_t n = dataset.size();
+  episode_end_.resize(n);
+  has_next_.assign(n, 0);
+  normalized_next_.assign(n * obs_dim_, 0.0F);
+  for (const Episode& e : dataset.Episodes()) {
+    for (int64_t t = e.begin; t < e.end; ++t) {
+      episode_end_[t] = e.end;
+      float* next = normalized_next_.data() + t * obs_dim_;
+      if (t + 1 < e.end) {
+        std::memcpy(next, normalized_obs_.data() + (t + 1) * obs_dim_, obs_dim_ * sizeof(float));
+        has_next_[t] = 1;
+      } else if (dataset.has_next_observations()) {
+        // The episode's last transition: its successor is stored only in next_observations.
+        std::memcpy(next, dataset.NextObservation(t), obs_dim_ * sizeof(float));
+        for (int d = 0; d < obs_dim_; ++d) {
+          next[d] = (next[d] - normalizer.mean()[d]) / normalizer.std()[d];
+        }
+        has_next_[t] = 1;
+      }
+    }
+  }
+}
+
+PlanBatch WindowSampler::Sample(int batch_size) {
+  RSD_CHECK(batch_size > 0, "batch size must be positive, got {}", batch_size);
+  std::vector<int64_t> rows(batch_size);
+  for (auto& r : rows) r = static_cast<int64_t>(rng_.UniformInt(static_cast<uint64_t>(size())));
+  return Gather(rows);
+}
+
+PlanBatch WindowSampler::Gather(const std::vector<int64_t>& rows) const {
+  const auto b = static_cast<int64_t>(rows.size());
+  const int64_t frames = horizon_ + 1;
+  PlanBatch batch;
+  batch.plan = torch::empty({b, frames, obs_dim_}, torch::kFloat32);
+  batch.returns = torch::empty({b}, torch::kFloat32);
+  batch.action = torch::empty({b, act_dim_}, torch::kFloat32);
+  batch.next_state = torch::empty({b, obs_dim_}, torch::kFloat32);
+  batch.has_next = torch::empty({b}, torch::kFloat32);
+  float* plan = batch.plan.data_ptr<float>();
+  float* ret = batch.returns.data_ptr<float>();
+  float* act = batch.action.data_ptr<float>();
+  float* next = batch.next_state.data_ptr<float>();
+  float* has_next = batch.has_next.data_ptr<float>();
+  const size_t row_bytes = obs_dim_ * sizeof(float);
+  for (int64_t i = 0; i < b; ++i) {
+    const int64_t t = rows[i];
+    RSD_CHECK(t >= 0 && t < size(), "window row {} is outside the dataset (0..{})", t, size() - 1);
+    const int64_t last = episode_end_[t] - 1;
+    for (int64_t h = 0; h < frames; ++h) {
+      // Past the episode's end the last state repeats: a window never enters the next episode.
+      const int64_t source = std::min(t + h, last);
+      std::memcpy(plan + (i * frames + h) * obs_dim_, normalized_obs_.data() + source * obs_dim_,
+                  row_bytes);
+    }
+    ret[i] = static_cast<float>(returns_to_go_[t]);
+    std::memcpy(act + i * act_dim_, actions_.data() + t * act_dim_, act_dim_ * sizeof(float));
+    std::memcpy(next + i * obs_dim_, normalized_next_.data() + t * obs_dim_, row_bytes);
+    has_next[i] = has_next_[t] != 0 ? 1.0F : 0.0F;
+  }
+  batch.state = batch.plan.select(1, 0).clone();
+  batch.rows = rows;
+  return batch;
+}
+
+}  // namespace rsd::data

@@ -1,0 +1,61 @@
+// WindowSampler: random plan windows (s_t, [s_t … s_{t+H}], R_t) for training planner and critic.
+//
+// A window never mixes two episodes: where t + h passes the episode's last row, the frame repeats
+// that last state (the agent "stays" where the data stops), which is how a plan near an episode's
+// end is padded. States are normalized with the given Normalizer; returns stay in raw units.
+//
+//   rsd::data::WindowSampler sampler(dataset, /*horizon=*/32, rtg, normalizer, seed);
+//   rsd::data::PlanBatch b = sampler.Sample(256);   // b.plan [256, 33, obs_dim]
+#pragma once
+
+#include <ATen/core/Tensor.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "rsd/core/rng.h"
+#include "rsd/data/normalizer.h"
+#include "rsd/data/offline_dataset.h"
+
+namespace rsd::data {
+
+struct PlanBatch {
+  at::Tensor state;     // [B, obs_dim] float32, normalized s_t (= plan[:, 0])
+  at::Tensor plan;      // [B, H+1, obs_dim] float32, normalized s_t … s_{t+H}
+  at::Tensor returns;   // [B] float32, raw Monte Carlo return-to-go R_t (eq. 6)
+  at::Tensor action;    // [B, act_dim] float32, a_t
+  at::Tensor next_state;  // [B, obs_dim] float32, normalized s_{t+1} (real one where has_next)
+  at::Tensor has_next;  // [B] float32, 1 where s_{t+1} is a real next state for inverse dynamics
+  std::vector<int64_t> rows;  // the dataset rows t
+};
+
+class WindowSampler {
+ public:
+  WindowSampler(const OfflineDataset& dataset, int horizon, std::vector<double> returns_to_go,
+                const Normalizer& normalizer, uint64_t seed);
+
+  // Uniformly random rows t (every row starts a valid window).
+  PlanBatch Sample(int batch_size);
+  // The windows that start at the given rows.
+  PlanBatch Gather(const std::vector<int64_t>& rows) const;
+
+  int horizon() const { return horizon_; }
+  int64_t size() const { return static_cast<int64_t>(episode_end_.size()); }
+  // One past the last row of the episode that holds `row`.
+  int64_t EpisodeEnd(int64_t row) const { return episode_end_[row]; }
+  core::Rng& rng() { return rng_; }
+
+ private:
+  int horizon_;
+  int obs_dim_;
+  int act_dim_;
+  std::vector<float> normalized_obs_;   // [S * obs_dim]
+  std::vector<float> normalized_next_;  // [S * obs_dim]: s_{t+1}, from next_observations if given
+  std::vector<uint8_t> has_next_;       // [S]
+  std::vector<float> actions_;          // [S * act_dim]
+  std::vector<double> returns_to_go_;   // [S]
+  std::vector<int64_t> episode_end_;    // [S]
+  core::Rng rng_;
+};
+
+}  // namespace rsd::data

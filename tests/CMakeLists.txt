@@ -1,0 +1,18 @@
+# Fast tests run by default (`make test`); tests labelled `slow` run with `make test-slow`.
+include(GoogleTest)
+
+function(rsd_add_test_binary name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_library(rsd_test_support INTERFACE)
+target_link_libraries(rsd_test_support INTERFACE rsd::core rsd::risk rsd::data)
+target_include_directories(rsd_test_support INTERFACE ${PROJECT_SOURCE_DIR}/tests)
+
+rsd_add_test_binary(rsd_foundation_tests fast
+  core/config_test.cc core/rng_test.cc core/atomic_file_test.cc
+  risk/risk_measure_test.cc risk/return_metrics_test.cc
+  data/hdf5_io_test.cc data/minari_io_test.cc data/returns_test.cc data/window_sampler_test.cc
+  data/normalizer_test.cc)

@@ -1,0 +1,73 @@
+#include "rsd/core/config.h"
+
+#include "test_util.h"
+
+namespace rsd::core {
+namespace {
+
+constexpr const char* kPreset = R"(
+[train]
+steps = 1000
+lr = 3e-4
+name = "cpu"
+[model]
+seeds = [0, 1]
+)";
+
+TEST(Config, ReadsFileValuesAndDefaults) {
+  Config c = Config::FromString(kPreset, "preset.toml");
+  EXPECT_EQ(c.GetInt("train.steps", 5), 1000);
+  EXPECT_DOUBLE_EQ(c.GetDouble("train.lr", 1.0), 3e-4);
+  EXPECT_EQ(c.GetString("train.name", "x"), "cpu");
+  EXPECT_EQ(c.GetIntList("model.seeds", {}), (std::vector<int64_t>{0, 1}));
+  EXPECT_TRUE(c.GetBool("train.ema", true));  // absent: the default
+}
+
+TEST(Config, OverridesReplaceValuesAndAddKeys) {
+  Config c = Config::FromString(kPreset);
+  c.Override(std::vector<std::string>{"train.steps=20", "train.lr=1", "eval.risk=cvar:0.1"});
+  EXPECT_EQ(c.GetInt("train.steps", 0), 20);
+  EXPECT_DOUBLE_EQ(c.GetDouble("train.lr", 0), 1.0);  // an integer may replace a float
+  EXPECT_EQ(c.GetString("eval.risk", ""), "cvar:0.1");  // a bare word becomes a string
+}
+
+TEST(Config, OverrideWithWrongTypeNamesKeyAndTypes) {
+  Config c = Config::FromString(kPreset);
+  RSD_EXPECT_ERROR(c.Override("train.steps=fast"), "train.steps");
+  RSD_EXPECT_ERROR(c.Override("train.steps=fast"), "integer");
+  RSD_EXPECT_ERROR(c.Override("steps"), "section.key=value");
+}
+
+TEST(Config, WrongTypeInFileNamesTheKey) {
+  Config c = Config::FromString("[train]\nsteps = \"many\"\n", "p.toml");
+  RSD_EXPECT_ERROR(c.GetInt("train.steps", 1), "'train.steps' must be an integer, got a string");
+}
+
+TEST(Config, UnknownKeysAreErrors) {
+  Config c = Config::FromString(kPreset);
+  c.Override("train.stpes=3");
+  c.GetInt("train.steps", 0);
+  c.GetDouble("train.lr", 0);
+  c.GetString("train.name", "");
+  c.GetIntList("model.seeds", {});
+  RSD_EXPECT_ERROR(c.CheckAllUsed(), "train.stpes");
+}
+
+TEST(Config, ParseErrorsGiveTheLine) {
+  RSD_EXPECT_ERROR(Config::FromString("[train]\nsteps = = 3\n", "bad.toml"), "line 2");
+  RSD_EXPECT_ERROR(Config::FromFile("/nonexistent/x.toml"), "does not exist");
+}
+
+TEST(Config, ResolvedConfigRoundTrips) {
+  Config c = Config::FromString(kPreset);
+  c.Override("train.steps=7");
+  c.GetInt("train.steps", 0);
+  c.GetDouble("model.width", 256.5);  // default recorded too
+  Config again = Config::FromString(c.ResolvedToml());
+  EXPECT_EQ(again.GetInt("train.steps", 0), 7);
+  EXPECT_DOUBLE_EQ(again.GetDouble("model.width", 0), 256.5);
+  EXPECT_FALSE(again.Has("train.lr"));  // never read, so not part of the resolved config
+}
+
+}  // namespace
+}  // namespace rsd::core

@@ -1,0 +1,73 @@
+// Helpers shared by the tests: temporary directories and small synthetic datasets.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "rsd/core/error.h"
+#include "rsd/core/rng.h"
+#include "rsd/data/offline_dataset.h"
+
+namespace rsd::testing {
+
+// A fresh directory under the system temp dir, removed when the test ends.
+class TempDir {
+ public:
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = std::filesystem::temp_directory_path() /
+            fmt::format("rsd-test-{}-{}-{}", info->test_suite_name(), info->name(), ::getpid());
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  const std::filesystem::path& path() const { return path_; }
+  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A dataset of `episodes` episodes with random lengths in [1, max_len]; each one ends in a
+// terminal or a timeout at random. Observations encode (episode, step) so tests can check
+// which episode a row belongs to: obs[0] = episode index, obs[1] = step.
+inline data::OfflineDataset RandomEpisodes(uint64_t seed, int episodes, int max_len,
+                                           int obs_dim = 3, int act_dim = 2) {
+  core::Rng rng(seed);
+  data::OfflineDataset d;
+  d.obs_dim = obs_dim;
+  d.act_dim = act_dim;
+  for (int e = 0; e < episodes; ++e) {
+    const int len = 1 + static_cast<int>(rng.UniformInt(max_len));
+    const bool terminal = rng.Bernoulli(0.5);
+    for (int t = 0; t < len; ++t) {
+      d.observations.push_back(static_cast<float>(e));
+      d.observations.push_back(static_cast<float>(t));
+      for (int k = 2; k < obs_dim; ++k) d.observations.push_back(static_cast<float>(rng.Normal()));
+      for (int k = 0; k < act_dim; ++k) d.actions.push_back(static_cast<float>(rng.Uniform(-1, 1)));
+      d.rewards.push_back(static_cast<float>(rng.Normal()));
+      const bool last = t + 1 == len;
+      d.terminals.push_back(last && terminal ? 1 : 0);
+      d.timeouts.push_back(last && !terminal ? 1 : 0);
+    }
+  }
+  return d;
+}
+
+// Expects `statement` to throw rsd::Error whose message contains `fragment`.
+#define RSD_EXPECT_ERROR(statement, fragment)                                            \
+  do {                                                                                   \
+    try {                                                                                \
+      statement;                                                                         \
+      ADD_FAILURE() << "expected rsd::Error containing \"" << (fragment) << "\"";        \
+    } catch (const ::rsd::Error& e) {                                                    \
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();    \
+    }                                                                                    \
+  } while (false)
+
+}  // namespace rsd::testing
