@@ -1,0 +1,53 @@
+#include "rsd/critic/quantile_critic.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "rsd/core/error.h"
+#include "rsd/risk/risk_measure.h"
+
+namespace rsd::critic {
+
+QuantileCriticImpl::QuantileCriticImpl(const QuantileCriticOptions& options) : options_(options) {
+  RSD_CHECK(options.quantiles >= 2, "the critic needs at least 2 quantiles, got {}", options.quantiles);
+  trunk_ = register_module("trunk", nn::DitTrunk(options.trunk));
+  const int64_t d = options.trunk.d_model;
+  head_ = register_module(
+      "head", nn::Mlp(nn::MlpOptions{2 * d, d, options.quantiles, 1, "mish"}));
+  if (options.monotone) {
+    // Start with increments softplus(b) = 1/N: an initial spread of about 1 in unit returns.
+    torch::NoGradGuard no_grad;
+    auto last = head_->last_layer();
+    last->weight.mul_(0.1);
+    last->bias.fill_(std::log(std::expm1(1.0 / static_cast<double>(options.quantiles))));
+    last->bias[0] = 0.0;
+  }
+}
+
+at::Tensor QuantileCriticImpl::forward(const at::Tensor& x, const at::Tensor& t) {
+  auto [h, c] = trunk_->forward(x, t);
+  const at::Tensor raw = head_->forward(torch::cat({h.mean(1), c}, -1));  // [B, N]
+  if (!options_.monotone) return raw;
+  const at::Tensor first = raw.narrow(1, 0, 1);
+  const at::Tensor increments = torch::softplus(raw.narrow(1, 1, raw.size(1) - 1));
+  return torch::cat({first, first + increments.cumsum(1)}, 1);
+}
+
+at::Tensor QuantileHuberLoss(const at::Tensor& predicted, const at::Tensor& target, double kappa,
+                             const at::Tensor& weights) {
+  RSD_CHECK(kappa > 0.0, "quantile Huber kappa must be positive, got {}", kappa);
+  RSD_CHECK(predicted.dim() == 2 && target.dim() == 1 && target.size(0) == predicted.size(0),
+            "quantile loss needs predicted [B, N] and target [B], got [{}] and [{}]",
+            fmt::join(predicted.sizes(), ", "), fmt::join(target.sizes(), ", "));
+  const std::vector<double> midpoints = risk::QuantileMidpoints(static_cast<int>(predicted.size(1)));
+  const at::Tensor tau = torch::tensor(midpoints, torch::kFloat64).to(predicted.options()).unsqueeze(0);
+  const at::Tensor u = target.unsqueeze(1) - predicted;  // [B, N]
+  const at::Tensor abs_u = u.abs();
+  const at::Tensor huber = torch::where(abs_u <= kappa, 0.5 * u.pow(2) / kappa, abs_u - 0.5 * kappa);
+  const at::Tensor weight = (tau - (u.detach() < 0).to(predicted.dtype())).abs();
+  const at::Tensor per_sample = (weight * huber).mean(1);  // (1/N) Σ_i
+  return weights.defined() ? (per_sample * weights).mean() : per_sample.mean();
+}
+
+}  // namespace rsd::critic

@@ -1,0 +1,36 @@
+#include "rsd/diffusion/plan_noising.h"
+
+#include <torch/torch.h>
+
+#include "rsd/core/error.h"
+
+namespace rsd::diffusion {
+
+at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state) {
+  return torch::cat({state.unsqueeze(1), x.narrow(1, 1, x.size(1) - 1)}, 1);
+}
+
+NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator) {
+  RSD_CHECK(plan.dim() == 3 && plan.size(1) >= 2, "plans must be [B, H+1, D] with H ≥ 1, got [{}]",
+            fmt::join(plan.sizes(), ", "));
+  const int64_t b = plan.size(0);
+  const double t_min = schedule.options().t_min;
+  NoisedPlans out;
+  out.t = torch::rand({b}, generator, torch::kFloat32) * (1.0 - t_min) + t_min;
+  out.noise = torch::randn(plan.sizes(), generator, torch::kFloat32);
+  out.noise.select(1, 0).zero_();
+  const at::Tensor alpha_bar = schedule.AlphaBar(out.t).view({b, 1, 1});
+  out.x_t = alpha_bar.sqrt() * plan + (1 - alpha_bar).sqrt() * out.noise;
+  out.x_t = Inpaint(out.x_t, plan.select(1, 0));
+  return out;
+}
+
+at::Tensor MaskedEpsilonLoss(const at::Tensor& predicted, const at::Tensor& noise,
+                             const at::Tensor& weights) {
+  const int64_t frames = predicted.size(1);
+  const at::Tensor err = (predicted.narrow(1, 1, frames - 1) - noise.narrow(1, 1, frames - 1)).pow(2);
+  const at::Tensor per_sample = err.mean({1, 2});  // [B]
+  return weights.defined() ? (per_sample * weights).mean() : per_sample.mean();
+}
+
+}  // namespace rsd::diffusion

@@ -1,0 +1,32 @@
+// Forward noising of plans with frame 0 held at the clean state s_t (inpainting), and the masked
+// ε-prediction loss (paper eq. 3, L_plan). The planner and the critic noise plans the same way.
+//
+//   rsd::diffusion::NoisedPlans n = rsd::diffusion::NoisePlans(schedule, plan, generator);
+//   at::Tensor loss = rsd::diffusion::MaskedEpsilonLoss(model(n.x_t, n.t), n.noise);
+#pragma once
+
+#include <ATen/core/Generator.h>
+#include <ATen/core/Tensor.h>
+
+#include "rsd/diffusion/noise_schedule.h"
+
+namespace rsd::diffusion {
+
+struct NoisedPlans {
+  at::Tensor x_t;    // [B, H+1, D]: α(t)x_0 + σ(t)ε on frames 1..H, frame 0 = clean s_t
+  at::Tensor noise;  // [B, H+1, D]: ε (frame 0 zero)
+  at::Tensor t;      // [B] float32 diffusion times ~ U(t_min, 1)
+};
+
+// Draws t ~ U(t_min, 1) and ε ~ N(0, I) from `generator`.
+NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator);
+
+// Replaces frame 0 of x [B, H+1, D] with `state` [B, D] (returns a new tensor).
+at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state);
+
+// mean over batch of (optional weight_b ×) mean over frames 1..H and dims of (ε̂ − ε)²;
+// frame 0 (the condition) is left out. weights: [B] or undefined.
+at::Tensor MaskedEpsilonLoss(const at::Tensor& predicted, const at::Tensor& noise,
+                             const at::Tensor& weights = at::Tensor());
+
+}  // namespace rsd::diffusion

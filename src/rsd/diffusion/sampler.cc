@@ -1,0 +1,83 @@
+#include "rsd/diffusion/sampler.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "rsd/core/error.h"
+#include "rsd/diffusion/plan_noising.h"
+
+namespace rsd::diffusion {
+
+at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
+                       const at::Tensor& state, int64_t frames, const SamplerOptions& options,
+                       Guide* guide, at::Generator& generator, SamplerCounts* counts) {
+  RSD_CHECK(options.kind == "ddim" || options.kind == "ddpm",
+            "sampler '{}' is unknown; use ddim or ddpm", options.kind);
+  RSD_CHECK(options.eta >= 0.0 && options.eta <= 1.0, "DDIM eta must lie in [0, 1], got {}", options.eta);
+  RSD_CHECK(options.temperature > 0.0, "sampling temperature must be positive, got {}",
+            options.temperature);
+  const int64_t b = state.size(0), d = state.size(1);
+  const bool guided = guide != nullptr && options.guide_scale != 0.0;
+  const std::vector<double> times = schedule.SamplingTimes(options.steps);
+
+  at::Tensor x = torch::randn({b, frames, d}, generator, torch::kFloat32) * options.temperature;
+  x = Inpaint(x, state);
+  for (int i = 0; i < options.steps; ++i) {
+    const double t = times[i], s = times[i + 1];
+    const double alpha_t = schedule.Alpha(t), sigma_t = schedule.Sigma(t);
+    const double alpha_s = schedule.Alpha(s), sigma_s = schedule.Sigma(s);
+    const at::Tensor t_batch = torch::full({b}, t, torch::kFloat32);
+
+    at::Tensor eps;
+    {
+      torch::NoGradGuard no_grad;
+      eps = denoiser(x, t_batch);
+    }
+    if (counts != nullptr) ++counts->denoiser_calls;
+    at::Tensor grad;
+    if (guided) {
+      grad = guide->Gradient(x, t_batch).detach();
+      if (counts != nullptr) ++counts->guide_calls;
+    }
+
+    torch::NoGradGuard no_grad;
+    if (options.kind == "ddim") {
+      if (guided) eps = eps - options.guide_scale * sigma_t * grad;  // score-form guidance
+      at::Tensor x0 = (x - sigma_t * eps) / alpha_t;
+      if (options.clip_x0 > 0) x0 = x0.clamp(-options.clip_x0, options.clip_x0);
+      // DDIM (Song et al., eq. 12): σ_η² = η²·(σ_s²/σ_t²)·(1 − ᾱ_t/ᾱ_s).
+      const double ratio = (alpha_t * alpha_t) / (alpha_s * alpha_s);
+      const double noise_var = options.eta * options.eta * (sigma_s * sigma_s) / (sigma_t * sigma_t) * (1 - ratio);
+      const double direction = std::sqrt(std::max(0.0, sigma_s * sigma_s - noise_var));
+      x = alpha_s * x0 + direction * eps;
+      if (noise_var > 0 && i + 1 < options.steps) {
+        x = x + std::sqrt(noise_var) * torch::randn(x.sizes(), generator, torch::kFloat32);
+      }
+    } else {
+      // DDPM posterior q(x_s | x_t, x̂_0) written with ε̂: μ = (x − (β/σ_t)·ε̂)/α_{t|s},
+      // Σ = β·σ_s²/σ_t² with α_{t|s} = α_t/α_s and β = 1 − α_{t|s}².
+      const double alpha_ts = alpha_t / alpha_s;
+      const double beta = 1.0 - alpha_ts * alpha_ts;
+      at::Tensor mean;
+      if (options.clip_x0 > 0) {
+        const at::Tensor x0 = ((x - sigma_t * eps) / alpha_t).clamp(-options.clip_x0, options.clip_x0);
+        // Same posterior mean written with x̂_0.
+        mean = (alpha_s * beta / (sigma_t * sigma_t)) * x0 +
+               (alpha_ts * sigma_s * sigma_s / (sigma_t * sigma_t)) * x;
+      } else {
+        mean = (x - (beta / sigma_t) * eps) / alpha_ts;
+      }
+      const double variance = beta * (sigma_s * sigma_s) / (sigma_t * sigma_t);
+      if (guided) mean = mean + options.guide_scale * variance * grad;  // eq. 2: μ + wΣg
+      x = mean;
+      if (i + 1 < options.steps) {
+        x = x + std::sqrt(variance) * torch::randn(x.sizes(), generator, torch::kFloat32);
+      }
+    }
+    x = Inpaint(x, state);
+  }
+  return x;
+}
+
+}  // namespace rsd::diffusion
