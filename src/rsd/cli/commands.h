@@ -28,5 +28,7 @@ class CommandRegistry {
 };
 
 void RegisterDataCommands(CLI::App& app, CommandRegistry& commands);
+void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
+void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
 
 }  // namespace rsd::cli

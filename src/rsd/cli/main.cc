@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
 
   rsd::cli::CommandRegistry commands;
   rsd::cli::RegisterDataCommands(app, commands);
+  rsd::cli::RegisterTrainCommand(app, commands);
+  rsd::cli::RegisterPlanCommand(app, commands);
 
   try {
     app.parse(argc, argv);

@@ -11,9 +11,11 @@ namespace rsd::nn {
 at::Tensor SinusoidalEmbedding(const at::Tensor& x, int64_t dim, double max_period) {
   RSD_CHECK(dim % 2 == 0, "sinusoidal embedding width must be even, got {}", dim);
   const int64_t half = dim / 2;
+  // Integer positions embed in float32; floating inputs keep their precision (float64 in tests).
+  const auto dtype = x.is_floating_point() ? x.scalar_type() : torch::kFloat32;
   const at::Tensor freqs =
-      torch::exp(-std::log(max_period) * torch::arange(half, x.options().dtype(torch::kFloat32)) / half);
-  const at::Tensor args = x.to(torch::kFloat32).unsqueeze(-1) * freqs;  // [B, half]
+      torch::exp(-std::log(max_period) * torch::arange(half, x.options().dtype(dtype)) / half);
+  const at::Tensor args = x.to(dtype).unsqueeze(-1) * freqs;  // [B, half]
   return torch::cat({torch::sin(args), torch::cos(args)}, -1);
 }
 

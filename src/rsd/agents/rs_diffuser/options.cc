@@ -1,0 +1,61 @@
+#include "rsd/agents/rs_diffuser/options.h"
+
+#include "rsd/core/error.h"
+
+namespace rsd::agents {
+
+RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
+  RsDiffuserOptions o;
+  ModelOptions& m = o.model;
+  m.horizon = static_cast<int>(c.GetInt("model.horizon", m.horizon));
+  m.planner_d_model = c.GetInt("model.planner_d_model", m.planner_d_model);
+  m.planner_depth = c.GetInt("model.planner_depth", m.planner_depth);
+  m.planner_heads = c.GetInt("model.planner_heads", m.planner_heads);
+  m.critic_d_model = c.GetInt("model.critic_d_model", m.critic_d_model);
+  m.critic_depth = c.GetInt("model.critic_depth", m.critic_depth);
+  m.critic_heads = c.GetInt("model.critic_heads", m.critic_heads);
+  m.quantiles = c.GetInt("model.quantiles", m.quantiles);
+  m.monotone_quantiles = c.GetBool("model.monotone_quantiles", m.monotone_quantiles);
+  m.kappa = c.GetDouble("model.kappa", m.kappa);
+  m.gamma = c.GetDouble("model.gamma", m.gamma);
+  m.invdyn.kind = c.GetString("model.invdyn_kind", m.invdyn.kind);
+  m.invdyn.hidden = c.GetInt("model.invdyn_hidden", m.invdyn.hidden);
+  m.invdyn.hidden_layers = static_cast<int>(c.GetInt("model.invdyn_layers", m.invdyn.hidden_layers));
+  m.invdyn.diffusion_steps = static_cast<int>(c.GetInt("model.invdyn_diffusion_steps", m.invdyn.diffusion_steps));
+  m.schedule.kind = c.GetString("diffusion.schedule", m.schedule.kind);
+  m.schedule.beta_min = c.GetDouble("diffusion.beta_min", m.schedule.beta_min);
+  m.schedule.beta_max = c.GetDouble("diffusion.beta_max", m.schedule.beta_max);
+  m.schedule.t_min = c.GetDouble("diffusion.t_min", m.schedule.t_min);
+
+  TrainOptions& t = o.train;
+  t.steps = c.GetInt("train.steps", t.steps);
+  t.batch = c.GetInt("train.batch", t.batch);
+  t.lr = c.GetDouble("train.lr", t.lr);
+  t.ema_decay = c.GetDouble("train.ema_decay", t.ema_decay);
+  t.log_every = c.GetInt("train.log_every", t.log_every);
+  t.checkpoint_every = c.GetInt("train.checkpoint_every", t.checkpoint_every);
+  t.grad_clip = c.GetDouble("train.grad_clip", t.grad_clip);
+  t.seed = static_cast<uint64_t>(c.GetInt("train.seed", static_cast<int64_t>(t.seed)));
+  t.threads = static_cast<int>(c.GetInt("train.threads", t.threads));
+
+  PlanOptions& p = o.plan;
+  p.sampler.kind = c.GetString("plan.sampler", p.sampler.kind);
+  p.sampler.steps = static_cast<int>(c.GetInt("plan.steps", p.sampler.steps));
+  p.sampler.eta = c.GetDouble("plan.eta", p.sampler.eta);
+  p.sampler.temperature = c.GetDouble("plan.temperature", p.sampler.temperature);
+  p.sampler.guide_scale = c.GetDouble("plan.scale", p.sampler.guide_scale);
+  p.sampler.clip_x0 = c.GetDouble("plan.clip_x0", p.sampler.clip_x0);
+  p.risk = c.GetString("plan.risk", p.risk);
+  p.candidates = static_cast<int>(c.GetInt("plan.candidates", p.candidates));
+
+  RSD_CHECK(m.horizon >= 1, "model.horizon must be at least 1, got {}", m.horizon);
+  RSD_CHECK(t.steps >= 1 && t.batch >= 1, "train.steps and train.batch must be positive");
+  RSD_CHECK(t.lr > 0, "train.lr must be positive, got {}", t.lr);
+  RSD_CHECK(t.ema_decay >= 0 && t.ema_decay < 1, "train.ema_decay must lie in [0, 1), got {}", t.ema_decay);
+  RSD_CHECK(t.log_every >= 1 && t.checkpoint_every >= 1, "train.log_every and train.checkpoint_every must be positive");
+  RSD_CHECK(t.threads >= 1, "train.threads must be at least 1, got {}", t.threads);
+  RSD_CHECK(p.candidates >= 1, "plan.candidates must be at least 1, got {}", p.candidates);
+  return o;
+}
+
+}  // namespace rsd::agents

@@ -1,0 +1,164 @@
+#include "rsd/agents/rs_diffuser/rs_diffuser.h"
+
+#include <torch/torch.h>
+
+#include "rsd/agents/rs_diffuser/model_file.h"
+#include "rsd/core/error.h"
+#include "rsd/diffusion/plan_noising.h"
+#include "rsd/nn/ema.h"
+
+namespace rsd::agents {
+namespace {
+
+nn::DitOptions PlannerOptions(const ModelOptions& o, int obs_dim) {
+  nn::DitOptions d;
+  d.in_dim = obs_dim;
+  d.frames = o.horizon + 1;
+  d.d_model = o.planner_d_model;
+  d.depth = o.planner_depth;
+  d.heads = o.planner_heads;
+  return d;
+}
+
+critic::QuantileCriticOptions CriticOptions(const ModelOptions& o, int obs_dim) {
+  critic::QuantileCriticOptions c;
+  c.trunk.in_dim = obs_dim;
+  c.trunk.frames = o.horizon + 1;
+  c.trunk.d_model = o.critic_d_model;
+  c.trunk.depth = o.critic_depth;
+  c.trunk.heads = o.critic_heads;
+  c.quantiles = o.quantiles;
+  c.monotone = o.monotone_quantiles;
+  return c;
+}
+
+}  // namespace
+
+RsDiffuser::RsDiffuser(const ModelOptions& options, TaskShape shape, uint64_t seed)
+    : options_(options),
+      shape_(std::move(shape)),
+      schedule_(options.schedule),
+      inference_generator_(at::detail::createCPUGenerator(seed)) {
+  RSD_CHECK(shape_.obs_dim > 0 && shape_.act_dim > 0, "model needs positive obs/act widths");
+  RSD_CHECK(shape_.act_high > shape_.act_low, "action bounds [{}, {}] are empty", shape_.act_low,
+            shape_.act_high);
+  RSD_CHECK(shape_.normalizer.dim() == shape_.obs_dim, "normalizer width {} ≠ obs_dim {}",
+            shape_.normalizer.dim(), shape_.obs_dim);
+  // Weight initialisation draws from torch's global generator: seed it so a seed fixes the model.
+  torch::manual_seed(seed);
+  planner_ = nn::DitDenoiser(PlannerOptions(options, shape_.obs_dim));
+  planner_ema_ = nn::DitDenoiser(PlannerOptions(options, shape_.obs_dim));
+  nn::CopyWeights(*planner_ema_, *planner_);
+  for (auto& p : planner_ema_->parameters()) p.requires_grad_(false);
+  critic_ = critic::QuantileCritic(CriticOptions(options, shape_.obs_dim));
+  invdyn_ = dynamics::MakeInverseDynamics(options.invdyn, shape_.obs_dim, shape_.act_dim);
+  SetPlanOptions(plan_options_);
+}
+
+at::Tensor RsDiffuser::UnitActions(const at::Tensor& raw) const {
+  return (raw - shape_.act_low) / (shape_.act_high - shape_.act_low) * 2.0 - 1.0;
+}
+
+at::Tensor RsDiffuser::RawActions(const at::Tensor& unit) const {
+  return (unit + 1.0) * 0.5 * (shape_.act_high - shape_.act_low) + shape_.act_low;
+}
+
+Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& generator) {
+  Losses losses;
+  const diffusion::NoisedPlans noised = diffusion::NoisePlans(schedule_, batch.plan, generator);
+  losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
+
+  // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
+  const auto& scale = shape_.return_scale;
+  const double span = scale.max > scale.min ? scale.max - scale.min : 1.0;
+  const at::Tensor target = (batch.returns - scale.min) / span * 2.0 - 1.0;
+  losses.critic = critic::QuantileHuberLoss(critic_->forward(noised.x_t.detach(), noised.t), target,
+                                            options_.kappa);
+
+  losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action),
+                                batch.has_next, generator);
+  return losses;
+}
+
+void RsDiffuser::UpdateEma(double decay, int64_t step) {
+  nn::UpdateEma(*planner_ema_, *planner_, decay, step);
+}
+
+void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
+  RSD_CHECK(options.candidates >= 1, "candidates per state must be at least 1, got {}",
+            options.candidates);
+  plan_options_ = options;
+  guide_.reset();
+  if (options.risk != "none") {
+    const risk::RiskMeasure measure = risk::ParseRisk(options.risk);
+    guide_.emplace(critic_, measure);
+    rank_measure_ = measure;
+  } else {
+    rank_measure_ = risk::RiskMeasure(risk::RiskKind::kMean, 0.0);
+  }
+}
+
+void RsDiffuser::SetInferenceSeed(uint64_t seed) {
+  inference_generator_ = at::detail::createCPUGenerator(seed);
+}
+
+at::Tensor RsDiffuser::CriticQuantiles(const at::Tensor& normalized_plans) {
+  torch::NoGradGuard no_grad;
+  const at::Tensor t = torch::full({normalized_plans.size(0)}, options_.schedule.t_min, torch::kFloat32);
+  return critic_->forward(normalized_plans, t);
+}
+
+PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
+  RSD_CHECK(observations.dim() == 2 && observations.size(1) == shape_.obs_dim,
+            "planning needs observations [B, {}], got [{}]", shape_.obs_dim,
+            fmt::join(observations.sizes(), ", "));
+  torch::NoGradGuard no_grad;
+  const int64_t b = observations.size(0);
+  const int64_t c = plan_options_.candidates;
+  const at::Tensor state = shape_.normalizer.Normalize(observations.to(torch::kFloat32));  // [B, D]
+  const at::Tensor repeated = state.repeat_interleave(c, 0);                             // [B·C, D]
+
+  diffusion::Denoiser denoiser = [this](const at::Tensor& x, const at::Tensor& t) {
+    return planner_ema_->forward(x, t);
+  };
+  diffusion::SamplerCounts sampler_counts;
+  diffusion::SamplerOptions sampler = plan_options_.sampler;
+  if (!guide_) sampler.guide_scale = 0.0;
+  at::Tensor plans = diffusion::SamplePlans(schedule_, denoiser, repeated, frames(), sampler,
+                                            guide_ ? &*guide_ : nullptr, inference_generator_,
+                                            &sampler_counts);  // [B·C, H+1, D] normalized
+
+  // Rank candidates by ρ_α of the critic's quantiles on the final plan; keep the best per state.
+  at::Tensor quantiles = CriticQuantiles(plans);  // [B·C, N] unit scale
+  ++counts_.critic_rank_calls;
+  if (c > 1) {
+    const at::Tensor rho = rank_measure_.Apply(quantiles).view({b, c});
+    const at::Tensor best = rho.argmax(1) + torch::arange(b, torch::kLong) * c;  // [B]
+    plans = plans.index_select(0, best);
+    quantiles = quantiles.index_select(0, best);
+  }
+  const at::Tensor unit_actions =
+      invdyn_->Predict(plans.select(1, 0), plans.select(1, 1), inference_generator_);
+
+  PlanResult result;
+  result.plans = shape_.normalizer.Unnormalize(plans);
+  const auto& scale = shape_.return_scale;
+  const double span = scale.max > scale.min ? scale.max - scale.min : 0.0;
+  result.quantiles = (quantiles + 1.0) * 0.5 * span + scale.min;  // raw return units
+  result.rho = rank_measure_.Apply(result.quantiles);
+  result.actions = RawActions(unit_actions).clamp(shape_.act_low, shape_.act_high);
+  counts_.decisions += b;
+  counts_.denoiser_calls += sampler_counts.denoiser_calls;
+  counts_.guide_calls += sampler_counts.guide_calls;
+  return result;
+}
+
+at::Tensor RsDiffuser::Act(const at::Tensor& observations) { return Plan(observations).actions; }
+
+void RsDiffuser::SaveWeights(const std::filesystem::path& dir) const {
+  WriteModelFile(dir, *this);
+}
+
+RsDiffuser RsDiffuser::LoadWeights(const std::filesystem::path& dir) { return ReadModelFile(dir); }
+
+}  // namespace rsd::agents

@@ -1,0 +1,116 @@
+// RsDiffuser: the planner, the distributional critic and the inverse dynamics of RS-Diffuser, with
+// the normalizer, return scale and action bounds they were trained with (paper Algorithm 1).
+//
+// Training computes the three losses on one batch of plan windows (ComputeLosses). Acting plans for
+// a whole batch of states at once: DDIM (or DDPM) sampling from the EMA planner, guided at every
+// step by ∇_x ρ_α of the critic's quantiles; optionally several candidates per state ranked by ρ_α
+// of the final plan; then f_ψ(s_t, ŝ_{t+1}) decodes the first action. The risk measure and guide
+// scale are inference-time settings (SetPlanOptions), never part of the trained weights.
+//
+//   rsd::agents::RsDiffuser agent = rsd::agents::RsDiffuser::Load("runs/pm/checkpoints/latest");
+//   agent.SetPlanOptions(plan_options);               // e.g. risk "cvar:0.1", scale 0.5
+//   at::Tensor actions = agent.Act(observations);     // [B, obs_dim] → [B, act_dim], raw units
+#pragma once
+
+#include <ATen/core/Generator.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "rsd/agents/policy.h"
+#include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/critic/quantile_critic.h"
+#include "rsd/critic/risk_guide.h"
+#include "rsd/data/normalizer.h"
+#include "rsd/data/returns.h"
+#include "rsd/data/window_sampler.h"
+#include "rsd/diffusion/noise_schedule.h"
+#include "rsd/dynamics/inverse_dynamics.h"
+#include "rsd/nn/dit.h"
+
+namespace rsd::agents {
+
+// What a model needs to know about its data, fixed at construction and stored in checkpoints.
+struct TaskShape {
+  int obs_dim = 0;
+  int act_dim = 0;
+  double act_low = -1.0;   // actions are mapped from [act_low, act_high] to [−1, 1]
+  double act_high = 1.0;
+  data::Normalizer normalizer;
+  data::ReturnScale return_scale;
+};
+
+struct Losses {
+  at::Tensor planner;  // L_plan (eq. 3/4)
+  at::Tensor critic;   // L_dist (eq. 7)
+  at::Tensor invdyn;   // L_inv (eq. 5)
+};
+
+struct PlanResult {
+  at::Tensor plans;      // [B, H+1, obs_dim] raw units, frame 0 = the given state
+  at::Tensor quantiles;  // [B, N] critic quantiles of the final plans, raw return units
+  at::Tensor rho;        // [B] ρ_α of those quantiles (mean when unguided), raw units
+  at::Tensor actions;    // [B, act_dim] raw units: f_ψ(s_t, ŝ_{t+1})
+};
+
+struct PlanCounts {
+  int64_t decisions = 0;
+  int64_t denoiser_calls = 0;
+  int64_t guide_calls = 0;
+  int64_t critic_rank_calls = 0;
+};
+
+class RsDiffuser : public Policy {
+ public:
+  RsDiffuser(const ModelOptions& options, TaskShape shape, uint64_t seed);
+
+  const ModelOptions& options() const { return options_; }
+  const TaskShape& shape() const { return shape_; }
+  int frames() const { return options_.horizon + 1; }
+
+  // Training: the three losses of Algorithm 1 on one batch. Planner and critic see the same noised
+  // plans, so the critic learns on exactly the inputs guidance will give it.
+  Losses ComputeLosses(const data::PlanBatch& batch, at::Generator& generator);
+  // The EMA copy of the planner follows the live one (DESIGN: decay 0.9999).
+  void UpdateEma(double decay, int64_t step);
+
+  // Inference. Parses options.risk ("none" disables guidance); throws on a bad spec.
+  void SetPlanOptions(const PlanOptions& options);
+  void SetInferenceSeed(uint64_t seed);
+  PlanResult Plan(const at::Tensor& observations);
+  at::Tensor Act(const at::Tensor& observations) override;
+  const PlanCounts& counts() const { return counts_; }
+
+  // Unit-scale quantiles [B, N] of raw-unit plans at diffusion time t_min (for tests and `rsd plan`).
+  at::Tensor CriticQuantiles(const at::Tensor& normalized_plans);
+
+  // Modules, for optimizers and checkpoints.
+  nn::DitDenoiser planner() const { return planner_; }
+  nn::DitDenoiser planner_ema() const { return planner_ema_; }
+  critic::QuantileCritic critic() const { return critic_; }
+  dynamics::InverseDynamics& invdyn() const { return *invdyn_; }
+
+  // Weights and task shape (no optimizer state) in `dir`; Load rebuilds the model from them.
+  void SaveWeights(const std::filesystem::path& dir) const;
+  static RsDiffuser LoadWeights(const std::filesystem::path& dir);
+
+ private:
+  at::Tensor UnitActions(const at::Tensor& raw) const;
+  at::Tensor RawActions(const at::Tensor& unit) const;
+
+  ModelOptions options_;
+  TaskShape shape_;
+  diffusion::NoiseSchedule schedule_;
+  nn::DitDenoiser planner_{nullptr};
+  nn::DitDenoiser planner_ema_{nullptr};
+  critic::QuantileCritic critic_{nullptr};
+  std::shared_ptr<dynamics::InverseDynamics> invdyn_;
+  PlanOptions plan_options_;
+  std::optional<critic::RiskGuide> guide_;
+  risk::RiskMeasure rank_measure_{risk::RiskKind::kMean, 0.0};
+  at::Generator inference_generator_;
+  PlanCounts counts_;
+};
+
+}  // namespace rsd::agents

@@ -1,0 +1,231 @@
+#include "rsd/agents/rs_diffuser/trainer.h"
+
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "rsd/agents/rs_diffuser/model_file.h"
+#include "rsd/agents/rs_diffuser/rs_diffuser.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+#include "rsd/core/log.h"
+#include "rsd/core/rng.h"
+#include "rsd/data/returns.h"
+#include "rsd/data/window_sampler.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::agents {
+namespace {
+
+constexpr const char* kLogHeader = "step,planner_loss,critic_loss,invdyn_loss,steps_per_s";
+
+// Action bounds: declared in the dataset's metadata, else the range the data covers.
+std::pair<double, double> ActionBounds(const data::OfflineDataset& d) {
+  if (d.metadata.count("act_low") != 0 && d.metadata.count("act_high") != 0) {
+    return {std::stod(d.metadata.at("act_low")), std::stod(d.metadata.at("act_high"))};
+  }
+  const auto [lo, hi] = std::minmax_element(d.actions.begin(), d.actions.end());
+  return {*lo, *hi > *lo ? *hi : *lo + 1.0};
+}
+
+std::string CheckpointName(int64_t step) { return fmt::format("{:08d}", step); }
+
+// Everything the loop mutates besides the model: optimizers and random-number streams.
+struct TrainState {
+  std::unique_ptr<torch::optim::Adam> planner_opt, critic_opt, invdyn_opt;
+  at::Generator generator;
+  std::unique_ptr<data::WindowSampler> sampler;
+  int64_t step = 0;
+};
+
+void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState& state) {
+  const fs::path dir = run_dir / "checkpoints" / CheckpointName(state.step);
+  core::WriteAtomic(dir, [&](const fs::path& temp) {
+    fs::create_directories(temp);
+    WriteModelFile(temp, model);
+    torch::serialize::OutputArchive archive;
+    const auto save_opt = [&](const char* key, torch::optim::Adam& opt) {
+      torch::serialize::OutputArchive sub;
+      opt.save(sub);
+      archive.write(key, sub);
+    };
+    save_opt("planner_opt", *state.planner_opt);
+    save_opt("critic_opt", *state.critic_opt);
+    save_opt("invdyn_opt", *state.invdyn_opt);
+    archive.write("generator", state.generator.get_state());
+    archive.save_to((temp / "train_state.pt").string());
+    nlohmann::json meta = {{"step", state.step},
+                           {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}}};
+    for (uint64_t word : state.sampler->rng().State()) meta["sampler_rng"].push_back(std::to_string(word));
+    core::WriteFileAtomic(temp / "train_state.json", meta.dump(2) + "\n");
+  });
+  core::WriteFileAtomic(run_dir / "checkpoints" / "latest", CheckpointName(state.step) + "\n");
+}
+
+void LoadTrainState(const fs::path& dir, TrainState& state) {
+  nlohmann::json meta;
+  try {
+    meta = nlohmann::json::parse(core::ReadFile(dir / "train_state.json"));
+    CheckFileSize(dir, "train_state.pt", meta.at("files").at("train_state.pt").get<uintmax_t>());
+    state.step = meta.at("step");
+    std::array<uint64_t, 4> words{};
+    for (size_t i = 0; i < 4; ++i) words[i] = std::stoull(meta.at("sampler_rng").at(i).get<std::string>());
+    state.sampler->rng().SetState(words);
+  } catch (const nlohmann::json::exception& e) {
+    RSD_FAIL("checkpoint {}: train_state.json is damaged ({})", dir.string(), e.what());
+  }
+  torch::serialize::InputArchive archive;
+  LoadArchive(archive, dir / "train_state.pt");
+  try {
+    const auto load_opt = [&](const char* key, torch::optim::Adam& opt) {
+      torch::serialize::InputArchive sub;
+      archive.read(key, sub);
+      opt.load(sub);
+    };
+    load_opt("planner_opt", *state.planner_opt);
+    load_opt("critic_opt", *state.critic_opt);
+    load_opt("invdyn_opt", *state.invdyn_opt);
+    at::Tensor generator_state;
+    archive.read("generator", generator_state);
+    state.generator.set_state(generator_state);
+  } catch (const c10::Error& e) {
+    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
+  }
+}
+
+// Keeps the log rows up to `step` (a resumed run rewrites what came after its checkpoint).
+void TruncateLog(const fs::path& path, int64_t step) {
+  std::string kept = std::string(kLogHeader) + "\n";
+  if (fs::exists(path)) {
+    std::istringstream in(core::ReadFile(path));
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      if (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
+    }
+  }
+  core::WriteFileAtomic(path, kept);
+}
+
+void CheckFinite(const at::Tensor& loss, const char* name, int64_t step) {
+  const double v = loss.item<double>();
+  RSD_CHECK(std::isfinite(v),
+            "training step {}: the {} loss is {}; nothing was saved for this step. Lower train.lr, "
+            "check the dataset for extreme values, or resume from the last checkpoint",
+            step, name, v);
+}
+
+}  // namespace
+
+fs::path LatestCheckpoint(const fs::path& run_dir) {
+  const fs::path latest = run_dir / "checkpoints" / "latest";
+  RSD_CHECK(fs::exists(latest), "{} has no checkpoints yet (no checkpoints/latest); train it first",
+            run_dir.string());
+  std::string name = core::ReadFile(latest);
+  while (!name.empty() && (name.back() == '\n' || name.back() == ' ')) name.pop_back();
+  return run_dir / "checkpoints" / name;
+}
+
+TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
+                             const fs::path& run_dir, bool resume) {
+  const TrainOptions& to = options.train;
+  torch::set_num_threads(to.threads);
+  const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
+
+  std::unique_ptr<RsDiffuser> model;
+  fs::path resume_dir;
+  if (resume) {
+    resume_dir = LatestCheckpoint(run_dir);
+    model = std::make_unique<RsDiffuser>(ReadModelFile(resume_dir));
+    RSD_CHECK(model->shape().obs_dim == dataset.obs_dim && model->shape().act_dim == dataset.act_dim,
+              "dataset has obs_dim {} and act_dim {}, but checkpoint {} was trained with {} and {}; "
+              "resume with the dataset it was trained on",
+              dataset.obs_dim, dataset.act_dim, resume_dir.string(), model->shape().obs_dim,
+              model->shape().act_dim);
+  } else {
+    TaskShape shape;
+    shape.obs_dim = dataset.obs_dim;
+    shape.act_dim = dataset.act_dim;
+    std::tie(shape.act_low, shape.act_high) = ActionBounds(dataset);
+    shape.normalizer = data::Normalizer::Fit(dataset.observations, dataset.obs_dim);
+    shape.return_scale = data::ReturnScale::Fit(rtg);
+    model = std::make_unique<RsDiffuser>(options.model, std::move(shape),
+                                         core::DeriveSeed(to.seed, "init"));
+  }
+
+  TrainState state;
+  const auto adam = [&](const std::vector<at::Tensor>& params) {
+    return std::make_unique<torch::optim::Adam>(params, torch::optim::AdamOptions(to.lr));
+  };
+  state.planner_opt = adam(model->planner()->parameters());
+  state.critic_opt = adam(model->critic()->parameters());
+  state.invdyn_opt = adam(model->invdyn().module()->parameters());
+  state.generator = at::detail::createCPUGenerator(core::DeriveSeed(to.seed, "noise"));
+  state.sampler = std::make_unique<data::WindowSampler>(dataset, options.model.horizon, rtg,
+                                                        model->shape().normalizer,
+                                                        core::DeriveSeed(to.seed, "data"));
+  if (resume) LoadTrainState(resume_dir, state);
+  TrainSummary summary;
+  summary.first_step = state.step;
+  const fs::path log_path = run_dir / "train_log.csv";
+  TruncateLog(log_path, state.step);
+
+  core::ProgressLine progress("train", to.steps);
+  double sum_p = 0, sum_c = 0, sum_i = 0;
+  int64_t window = 0;
+  auto window_start = std::chrono::steady_clock::now();
+  while (state.step < to.steps) {
+    const data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
+    const Losses losses = model->ComputeLosses(batch, state.generator);
+    const int64_t step = state.step + 1;
+    CheckFinite(losses.planner, "planner", step);
+    CheckFinite(losses.critic, "critic", step);
+    CheckFinite(losses.invdyn, "inverse-dynamics", step);
+    state.planner_opt->zero_grad();
+    state.critic_opt->zero_grad();
+    state.invdyn_opt->zero_grad();
+    (losses.planner + losses.critic + losses.invdyn).backward();  // disjoint parameters
+    if (to.grad_clip > 0) {
+      torch::nn::utils::clip_grad_norm_(model->planner()->parameters(), to.grad_clip);
+      torch::nn::utils::clip_grad_norm_(model->critic()->parameters(), to.grad_clip);
+      torch::nn::utils::clip_grad_norm_(model->invdyn().module()->parameters(), to.grad_clip);
+    }
+    state.planner_opt->step();
+    state.critic_opt->step();
+    state.invdyn_opt->step();
+    model->UpdateEma(to.ema_decay, step);
+    state.step = step;
+
+    sum_p += losses.planner.item<double>();
+    sum_c += losses.critic.item<double>();
+    sum_i += losses.invdyn.item<double>();
+    ++window;
+    if (step % to.log_every == 0 || step == to.steps) {
+      const auto now = std::chrono::steady_clock::now();
+      const double seconds = std::chrono::duration<double>(now - window_start).count();
+      summary.planner_loss = sum_p / window;
+      summary.critic_loss = sum_c / window;
+      summary.invdyn_loss = sum_i / window;
+      std::ofstream log(log_path, std::ios::app);
+      log << fmt::format("{},{:.6g},{:.6g},{:.6g},{:.3f}\n", step, summary.planner_loss,
+                         summary.critic_loss, summary.invdyn_loss, window / std::max(seconds, 1e-9));
+      sum_p = sum_c = sum_i = 0;
+      window = 0;
+      window_start = now;
+    }
+    progress.Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}", summary.planner_loss,
+                                      summary.critic_loss, summary.invdyn_loss));
+    if (step % to.checkpoint_every == 0 || step == to.steps) SaveCheckpoint(run_dir, *model, state);
+  }
+  progress.Finish();
+  summary.last_step = state.step;
+  summary.seconds = progress.ElapsedSeconds();
+  return summary;
+}
+
+}  // namespace rsd::agents

@@ -1,0 +1,33 @@
+// Training RS-Diffuser (paper Algorithm 1): every step samples plan windows and updates the
+// planner, the critic and the inverse dynamics, each with its own Adam; the EMA planner follows.
+// Checkpoints (model, optimizers, random-number states, step) are written atomically every
+// `checkpoint_every` steps and at the end, and `resume` continues from checkpoints/latest to the
+// same weights an uninterrupted run with the same seed and thread count reaches.
+//
+//   rsd::agents::TrainRsDiffuser(dataset, options, "runs/pm", /*resume=*/false);
+//
+// Run directory: checkpoints/<step>/ (model.pt, model.json, train_state.pt, train_state.json),
+// checkpoints/latest (the name of the newest), train_log.csv.
+#pragma once
+
+#include <filesystem>
+
+#include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/data/offline_dataset.h"
+
+namespace rsd::agents {
+
+struct TrainSummary {
+  int64_t first_step = 0;  // 0 for a fresh run, the checkpoint's step when resumed
+  int64_t last_step = 0;
+  double seconds = 0;
+  double planner_loss = 0, critic_loss = 0, invdyn_loss = 0;  // means over the last log window
+};
+
+TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
+                             const std::filesystem::path& run_dir, bool resume);
+
+// The newest checkpoint directory of a run (from checkpoints/latest); an error if there is none.
+std::filesystem::path LatestCheckpoint(const std::filesystem::path& run_dir);
+
+}  // namespace rsd::agents

@@ -1,0 +1,138 @@
+// `rsd plan`: samples plans for one state and shows what the planner intends and how the risk dial
+// moves it: every plan with the critic's predicted quantiles and ρ, as CSV.
+#include <torch/torch.h>
+
+#include <iostream>
+
+#include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/agents/rs_diffuser/rs_diffuser.h"
+#include "rsd/core/config.h"
+#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/cli/commands.h"
+#include "rsd/cli/run_dir.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+#include "rsd/risk/return_metrics.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::cli {
+namespace {
+
+struct PlanArgs {
+  std::string run;
+  int64_t seed = -1;
+  std::string state;
+  std::string risk = "cvar:0.1";
+  double scale = 0;
+  int count = 64;
+  int steps = 20;
+  std::string sampler = "ddim";
+  bool scale_given = false, steps_given = false, sampler_given = false;
+  std::string out;
+  uint64_t sample_seed = 0;
+};
+
+std::vector<float> ParseState(const std::string& text, int expected) {
+  std::vector<float> values;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      values.push_back(std::stof(item, &used));
+      RSD_CHECK(used == item.size(), "--state: '{}' is not a number", item);
+    } catch (const std::invalid_argument&) {
+      RSD_FAIL("--state: '{}' is not a number", item);
+    }
+  }
+  RSD_CHECK(static_cast<int>(values.size()) == expected,
+            "--state has {} values but the model's observations have {}", values.size(), expected);
+  return values;
+}
+
+void RunPlan(const PlanArgs& args) {
+  torch::set_num_threads(1);
+  const fs::path run(args.run);
+  fs::path seed_dir = run;
+  if (!fs::exists(run / "checkpoints")) {
+    seed_dir = SeedDir(run, args.seed >= 0 ? args.seed : TrainedSeeds(run).front());
+  }
+  agents::RsDiffuser model = agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(seed_dir));
+  const std::vector<float> state = ParseState(args.state, model.shape().obs_dim);
+
+  // The run's preset supplies the plan settings; flags given on the command line replace them.
+  agents::PlanOptions options;
+  if (fs::exists(run / "config.toml")) {
+    core::Config config = core::Config::FromFile(run / "config.toml");
+    options = agents::ReadRsDiffuserOptions(config).plan;
+  }
+  options.risk = args.risk;
+  options.candidates = 1;  // show every sampled plan, not only the best
+  if (args.sampler_given) options.sampler.kind = args.sampler;
+  if (args.steps_given) options.sampler.steps = args.steps;
+  if (args.scale_given) options.sampler.guide_scale = args.scale;
+  model.SetPlanOptions(options);
+  model.SetInferenceSeed(args.sample_seed);
+  const at::Tensor obs = torch::tensor(state).unsqueeze(0).repeat({args.count, 1});
+  const agents::PlanResult result = model.Plan(obs);
+
+  // One row per (plan, frame): the planned state, then the plan's ρ and quantiles.
+  const int64_t frames = result.plans.size(1), dim = result.plans.size(2);
+  const int64_t n = result.quantiles.size(1);
+  std::string csv = "plan,frame";
+  for (int64_t d = 0; d < dim; ++d) csv += fmt::format(",s{}", d);
+  csv += ",rho";
+  for (int64_t q = 0; q < n; ++q) csv += fmt::format(",q{}", q);
+  csv += "\n";
+  const at::Tensor plans = result.plans.contiguous();
+  for (int64_t p = 0; p < args.count; ++p) {
+    std::string tail = fmt::format(",{:.6g}", result.rho[p].item<double>());
+    for (int64_t q = 0; q < n; ++q) tail += fmt::format(",{:.6g}", result.quantiles[p][q].item<double>());
+    for (int64_t f = 0; f < frames; ++f) {
+      csv += fmt::format("{},{}", p, f);
+      for (int64_t d = 0; d < dim; ++d) csv += fmt::format(",{:.6g}", plans[p][f][d].item<double>());
+      csv += tail + "\n";
+    }
+  }
+  if (!args.out.empty()) {
+    core::WriteFileAtomic(args.out, csv);
+  }
+  std::vector<double> rho(args.count);
+  for (int p = 0; p < args.count; ++p) rho[p] = result.rho[p].item<double>();
+  const risk::ReturnStats s = risk::SummarizeReturns(rho, 0.1);
+  std::cout << fmt::format("{} plans from {} under {} (scale {}): rho mean {:.3f}, min {:.3f}, max {:.3f}\n",
+                           args.count, seed_dir.string(), args.risk, options.sampler.guide_scale,
+                           s.mean, s.min, s.max);
+  const at::Tensor final_states = result.plans.select(1, frames - 1);
+  std::cout << fmt::format("final planned state: mean [{}]\n",
+                           fmt::join(std::vector<float>(final_states.mean(0).data_ptr<float>(),
+                                                        final_states.mean(0).data_ptr<float>() + dim),
+                                     ", "));
+  if (!args.out.empty()) std::cout << "plans written to " << args.out << "\n";
+}
+
+}  // namespace
+
+void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
+  auto args = std::make_shared<PlanArgs>();
+  CLI::App* cmd = app.add_subcommand("plan", "Sample plans for one state with the critic's quantiles and rho");
+  cmd->add_option("--run", args->run, "run directory (runs/NAME) or one seed's directory")->required();
+  cmd->add_option("--seed", args->seed, "which trained seed (default: the lowest)");
+  cmd->add_option("--state", args->state, "the current state, comma separated")->required();
+  cmd->add_option("--risk", args->risk, "cvar:A, upper:A, var:A, mean, wang:ETA or none")->default_val("cvar:0.1");
+  cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
+  cmd->add_option("-n", args->count, "number of plans")->default_val(64)->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", args->steps, "sampling steps (default: the run's plan.steps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--sampler", args->sampler, "ddim or ddpm (default: the run's plan.sampler)");
+  cmd->add_option("--sample-seed", args->sample_seed, "seed of the sampling noise")->default_val(0);
+  cmd->add_option("--out", args->out, "write every plan to this CSV");
+  commands.Add(cmd, [args, cmd] {
+    args->scale_given = cmd->count("--scale") > 0;
+    args->steps_given = cmd->count("--steps") > 0;
+    args->sampler_given = cmd->count("--sampler") > 0;
+    RunPlan(*args);
+  });
+}
+
+}  // namespace rsd::cli

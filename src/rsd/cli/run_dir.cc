@@ -1,0 +1,51 @@
+#include "rsd/cli/run_dir.h"
+
+#include <algorithm>
+
+#include "rsd/core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::cli {
+
+fs::path SeedDir(const fs::path& run, int64_t seed) { return run / fmt::format("seed_{}", seed); }
+
+std::vector<int64_t> TrainedSeeds(const fs::path& run) {
+  RSD_CHECK(fs::is_directory(run), "run directory {} does not exist", run.string());
+  std::vector<int64_t> seeds;
+  for (const auto& entry : fs::directory_iterator(run)) {
+    const std::string name = entry.path().filename().string();
+    if (entry.is_directory() && name.rfind("seed_", 0) == 0 &&
+        fs::exists(entry.path() / "checkpoints" / "latest")) {
+      seeds.push_back(std::stoll(name.substr(5)));
+    }
+  }
+  RSD_CHECK(!seeds.empty(), "run {} holds no trained seed (no seed_*/checkpoints/latest); run `rsd train` first",
+            run.string());
+  std::sort(seeds.begin(), seeds.end());
+  return seeds;
+}
+
+std::vector<int64_t> ParseSeedList(const std::string& text) {
+  std::vector<int64_t> seeds;
+  size_t start = 0;
+  while (start <= text.size()) {
+    const size_t comma = text.find(',', start);
+    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    size_t used = 0;
+    int64_t value = -1;
+    try {
+      value = std::stoll(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    RSD_CHECK(used == item.size() && !item.empty() && value >= 0,
+              "--seeds '{}': '{}' is not a non-negative integer (write e.g. 0,1,2,3,4)", text, item);
+    seeds.push_back(value);
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return seeds;
+}
+
+}  // namespace rsd::cli

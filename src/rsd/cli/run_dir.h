@@ -1,0 +1,18 @@
+// Run directories: runs/<name>/config.toml (the resolved config) and one subdirectory per training
+// seed, runs/<name>/seed_<s>/ (checkpoints/, train_log.csv).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace rsd::cli {
+
+std::filesystem::path SeedDir(const std::filesystem::path& run, int64_t seed);
+// The seeds trained under `run`, ascending; an error naming the directory if there are none.
+std::vector<int64_t> TrainedSeeds(const std::filesystem::path& run);
+// Parses "0,1,2" into seeds; an error naming the bad entry.
+std::vector<int64_t> ParseSeedList(const std::string& text);
+
+}  // namespace rsd::cli

@@ -1,0 +1,80 @@
+// `rsd train`: trains RS-Diffuser on a dataset, one model per seed, under one run directory.
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+#include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/cli/commands.h"
+#include "rsd/cli/run_dir.h"
+#include "rsd/core/config.h"
+#include "rsd/core/error.h"
+#include "rsd/data/dataset_io.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::cli {
+namespace {
+
+struct TrainArgs {
+  std::string data;
+  std::string config;
+  std::string out;
+  std::vector<std::string> sets;
+  std::string seeds;
+  bool resume = false;
+};
+
+void RunTrain(const TrainArgs& args) {
+  const fs::path run(args.out);
+  const fs::path saved_config = run / "config.toml";
+  core::Config config;
+  if (!args.config.empty()) {
+    config = core::Config::FromFile(args.config);
+  } else if (args.resume && fs::exists(saved_config)) {
+    config = core::Config::FromFile(saved_config);  // resume with the settings the run started with
+  }
+  config.Override(args.sets);
+  agents::RsDiffuserOptions options = agents::ReadRsDiffuserOptions(config);
+  config.CheckAllUsed();
+
+  std::vector<int64_t> seeds = {static_cast<int64_t>(options.train.seed)};
+  if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
+  for (int64_t seed : seeds) {
+    const fs::path dir = SeedDir(run, seed);
+    RSD_CHECK(args.resume || !fs::exists(dir / "checkpoints" / "latest"),
+              "{} already holds a trained model; pass --resume to continue it or choose another --out",
+              dir.string());
+  }
+  const data::OfflineDataset dataset = data::LoadDataset(args.data);
+  fs::create_directories(run);
+  config.WriteResolved(saved_config);
+
+  for (int64_t seed : seeds) {
+    options.train.seed = static_cast<uint64_t>(seed);
+    const fs::path dir = SeedDir(run, seed);
+    const bool resume_this = args.resume && fs::exists(dir / "checkpoints" / "latest");
+    spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
+    const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this);
+    std::cout << fmt::format(
+        "seed {}: steps {}→{} in {:.1f}s  planner {:.4f}  critic {:.4f}  invdyn {:.4f}  → {}\n", seed,
+        s.first_step, s.last_step, s.seconds, s.planner_loss, s.critic_loss, s.invdyn_loss,
+        dir.string());
+  }
+}
+
+}  // namespace
+
+void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
+  auto args = std::make_shared<TrainArgs>();
+  CLI::App* cmd = app.add_subcommand("train", "Train RS-Diffuser (planner, critic, inverse dynamics)");
+  cmd->add_option("--data", args->data, "dataset: D4RL-layout .h5 or Minari folder")->required();
+  cmd->add_option("--config", args->config, "TOML preset (configs/*.toml)");
+  cmd->add_option("--out", args->out, "run directory, e.g. runs/pointmass")->required();
+  cmd->add_option("--set", args->sets, "override a config value: section.key=value (repeatable)");
+  cmd->add_option("--seeds", args->seeds, "train one model per seed, e.g. 0,1,2,3,4 (default: train.seed)");
+  cmd->add_flag("--resume", args->resume, "continue from each seed's checkpoints/latest");
+  commands.Add(cmd, [args] { RunTrain(*args); });
+}
+
+}  // namespace rsd::cli

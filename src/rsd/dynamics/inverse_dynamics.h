@@ -1,0 +1,43 @@
+// Inverse dynamics a_t = f_ψ(s_t, s_{t+1}): decodes the planner's next state into an action
+// (paper §4.2, eq. 5). Two variants, chosen by `kind`:
+//   mlp        a deterministic MLP with tanh output, trained by MSE (eq. 5)
+//   diffusion  a small DDPM over actions conditioned on (s_t, s_{t+1}) (the paper's setup: 10 steps)
+// Both work in normalized states and unit actions a ∈ [−1, 1]^A (the agent maps its bounds).
+//
+//   auto f = rsd::dynamics::MakeInverseDynamics(options, obs_dim, act_dim);
+//   at::Tensor loss = f->Loss(s, s_next, a, mask, generator);
+//   at::Tensor a_hat = f->Predict(s, s_next, generator);     // [B, A] in [−1, 1]
+#pragma once
+
+#include <ATen/core/Generator.h>
+#include <ATen/core/Tensor.h>
+#include <torch/nn/module.h>
+
+#include <memory>
+#include <string>
+
+namespace rsd::dynamics {
+
+struct InverseDynamicsOptions {
+  std::string kind = "mlp";  // mlp | diffusion
+  int64_t hidden = 256;
+  int hidden_layers = 2;
+  int diffusion_steps = 10;  // for kind = diffusion
+};
+
+class InverseDynamics {
+ public:
+  virtual ~InverseDynamics() = default;
+  // Masked regression/denoising loss; mask [B] is 1 where s_next is a real successor.
+  virtual at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
+                          const at::Tensor& mask, at::Generator& generator) = 0;
+  virtual at::Tensor Predict(const at::Tensor& s, const at::Tensor& s_next,
+                             at::Generator& generator) = 0;
+  // The learned weights, for optimizers and checkpoints.
+  virtual std::shared_ptr<torch::nn::Module> module() = 0;
+};
+
+std::unique_ptr<InverseDynamics> MakeInverseDynamics(const InverseDynamicsOptions& options,
+                                                     int64_t obs_dim, int64_t act_dim);
+
+}  // namespace rsd::dynamics
