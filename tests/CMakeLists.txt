@@ -16,3 +16,10 @@ rsd_add_test_binary(rsd_foundation_tests fast
   risk/risk_measure_test.cc risk/return_metrics_test.cc
   data/hdf5_io_test.cc data/minari_io_test.cc data/returns_test.cc data/window_sampler_test.cc
   data/normalizer_test.cc)
+
+target_link_libraries(rsd_test_support INTERFACE rsd::nn rsd::diffusion rsd::critic rsd::agents)
+
+rsd_add_test_binary(rsd_model_tests fast
+  model/diffusion_test.cc model/critic_test.cc model/rs_diffuser_test.cc)
+
+rsd_add_test_binary(rsd_three_behaviours_test fast model/three_behaviours_test.cc)

@@ -16,9 +16,12 @@ namespace rsd::testing {
 class TempDir {
  public:
   TempDir() {
+    // Outside a test body (e.g. in SetUpTestSuite) there is no current test: use the suite's name.
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    const auto* suite = ::testing::UnitTest::GetInstance()->current_test_suite();
     path_ = std::filesystem::temp_directory_path() /
-            fmt::format("rsd-test-{}-{}-{}", info->test_suite_name(), info->name(), ::getpid());
+            fmt::format("rsd-test-{}-{}-{}", suite != nullptr ? suite->name() : "suite",
+                        info != nullptr ? info->name() : "shared", ::getpid());
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

@@ -1,5 +1,6 @@
 // rsd: risk-sensitive offline RL with diffusion planning. One program, one subcommand per task.
 #include <CLI/CLI.hpp>
+#include <c10/util/Exception.h>
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
@@ -29,6 +30,10 @@ int main(int argc, char** argv) {
   try {
     rsd::core::InitLogging(verbosity);
     commands.RunSelected();
+  } catch (const c10::Error& e) {
+    // A LibTorch failure rsd did not anticipate: its message without the C++ backtrace.
+    std::fprintf(stderr, "error: %s\n", e.what_without_backtrace());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 1;

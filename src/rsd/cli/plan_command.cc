@@ -12,6 +12,7 @@
 #include "rsd/cli/run_dir.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
+#include "rsd/nn/runtime.h"
 #include "rsd/risk/return_metrics.h"
 
 namespace fs = std::filesystem;
@@ -52,7 +53,7 @@ std::vector<float> ParseState(const std::string& text, int expected) {
 }
 
 void RunPlan(const PlanArgs& args) {
-  torch::set_num_threads(1);
+  nn::ConfigureRuntime(1);
   const fs::path run(args.run);
   fs::path seed_dir = run;
   if (!fs::exists(run / "checkpoints")) {

@@ -2,7 +2,6 @@
 
 #include <torch/torch.h>
 
-#include <cmath>
 
 #include "rsd/core/error.h"
 #include "rsd/risk/risk_measure.h"
@@ -15,23 +14,15 @@ QuantileCriticImpl::QuantileCriticImpl(const QuantileCriticOptions& options) : o
   const int64_t d = options.trunk.d_model;
   head_ = register_module(
       "head", nn::Mlp(nn::MlpOptions{2 * d, d, options.quantiles, 1, "mish"}));
-  if (options.monotone) {
-    // Start with increments softplus(b) = 1/N: an initial spread of about 1 in unit returns.
-    torch::NoGradGuard no_grad;
-    auto last = head_->last_layer();
-    last->weight.mul_(0.1);
-    last->bias.fill_(std::log(std::expm1(1.0 / static_cast<double>(options.quantiles))));
-    last->bias[0] = 0.0;
-  }
 }
 
 at::Tensor QuantileCriticImpl::forward(const at::Tensor& x, const at::Tensor& t) {
   auto [h, c] = trunk_->forward(x, t);
   const at::Tensor raw = head_->forward(torch::cat({h.mean(1), c}, -1));  // [B, N]
   if (!options_.monotone) return raw;
-  const at::Tensor first = raw.narrow(1, 0, 1);
-  const at::Tensor increments = torch::softplus(raw.narrow(1, 1, raw.size(1) - 1));
-  return torch::cat({first, first + increments.cumsum(1)}, 1);
+  // Sorting is a permutation, so gradients pass through unchanged to whichever head output holds
+  // each rank; quantile regression's optimum is ordered anyway, so this only removes crossings.
+  return std::get<0>(raw.sort(1));
 }
 
 at::Tensor QuantileHuberLoss(const at::Tensor& predicted, const at::Tensor& target, double kappa,

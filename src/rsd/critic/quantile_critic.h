@@ -3,9 +3,10 @@
 // It reads a (noisy) plan x^k — whose frame 0 is the clean current state s_t, which is how s_t
 // conditions it — and the diffusion time k, runs a DiT trunk of its own width and depth, pools the
 // frames, and predicts N return quantiles at the midpoints τ_i = (2i−1)/(2N), in the critic's unit
-// return scale [−1, 1]. With `monotone` on, the head predicts z_1 and N−1 increments passed
-// through softplus, so z_1 ≤ z_2 ≤ … ≤ z_N by construction and the risk measures' tail indices
-// always address the true tail (no quantile crossing).
+// return scale [−1, 1]. With `monotone` on, the head's N outputs are sorted, so z_1 ≤ … ≤ z_N and
+// the risk measures' tail indices always address the true tail (no quantile crossing). Sorting
+// was chosen over cumulative softplus increments: the cumulative form couples every quantile to
+// all below it, and in our tests its tails converged several times more slowly.
 //
 //   rsd::critic::QuantileCritic critic(options);
 //   at::Tensor z = critic->forward(x_t, t);     // x_t [B, H+1, D], t [B] → z [B, N] ascending
@@ -23,7 +24,7 @@ namespace rsd::critic {
 struct QuantileCriticOptions {
   nn::DitOptions trunk;   // its own width and depth (in_dim, frames from the task)
   int64_t quantiles = 32;  // N
-  bool monotone = true;    // non-crossing quantiles (softplus increments)
+  bool monotone = true;    // non-crossing quantiles (sorted head outputs)
 };
 
 class QuantileCriticImpl : public torch::nn::Module {

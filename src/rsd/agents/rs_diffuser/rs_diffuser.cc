@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "rsd/agents/rs_diffuser/model_file.h"
+#include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
 #include "rsd/diffusion/plan_noising.h"
 #include "rsd/nn/ema.h"
@@ -156,7 +157,10 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
 at::Tensor RsDiffuser::Act(const at::Tensor& observations) { return Plan(observations).actions; }
 
 void RsDiffuser::SaveWeights(const std::filesystem::path& dir) const {
-  WriteModelFile(dir, *this);
+  core::WriteAtomic(dir, [this](const std::filesystem::path& temp) {
+    std::filesystem::create_directories(temp);
+    WriteModelFile(temp, *this);
+  });
 }
 
 RsDiffuser RsDiffuser::LoadWeights(const std::filesystem::path& dir) { return ReadModelFile(dir); }

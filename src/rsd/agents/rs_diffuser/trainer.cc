@@ -16,6 +16,7 @@
 #include "rsd/core/rng.h"
 #include "rsd/data/returns.h"
 #include "rsd/data/window_sampler.h"
+#include "rsd/nn/runtime.h"
 
 namespace fs = std::filesystem;
 
@@ -134,7 +135,7 @@ fs::path LatestCheckpoint(const fs::path& run_dir) {
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
                              const fs::path& run_dir, bool resume) {
   const TrainOptions& to = options.train;
-  torch::set_num_threads(to.threads);
+  nn::ConfigureRuntime(to.threads);
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
 
   std::unique_ptr<RsDiffuser> model;

@@ -1,0 +1,127 @@
+#include <torch/torch.h>
+
+#include "rsd/diffusion/noise_schedule.h"
+#include "rsd/diffusion/plan_noising.h"
+#include "rsd/diffusion/sampler.h"
+#include "test_util.h"
+
+namespace rsd::diffusion {
+namespace {
+
+TEST(NoiseSchedule, AlphaBarStrictlyDecreasingInsideUnitInterval) {
+  for (const char* kind : {"linear", "cosine"}) {
+    ScheduleOptions o;
+    o.kind = kind;
+    const NoiseSchedule s(o);
+    EXPECT_DOUBLE_EQ(s.AlphaBar(0.0), 1.0) << kind;
+    double previous = 1.0;
+    for (int i = 1; i <= 1000; ++i) {
+      const double a = s.AlphaBar(i / 1000.0);
+      EXPECT_LT(a, previous) << kind << " at t=" << i / 1000.0;
+      EXPECT_GT(a, 0.0) << kind;
+      previous = a;
+    }
+    // The tensor form agrees with the scalar form.
+    const at::Tensor t = torch::tensor({0.1F, 0.5F, 0.9F});
+    const at::Tensor a = s.AlphaBar(t);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(a[i].item<float>(), s.AlphaBar(t[i].item<float>()), 1e-6);
+  }
+  ScheduleOptions bad;
+  bad.kind = "quadratic";
+  RSD_EXPECT_ERROR(NoiseSchedule{bad}, "use linear or cosine");
+}
+
+TEST(NoiseSchedule, LinearMatchesClosedForm) {
+  const NoiseSchedule s(ScheduleOptions{});
+  // ᾱ(1) = exp(−0.1 − ½·19.9) for β from 0.1 to 20.
+  EXPECT_NEAR(s.AlphaBar(1.0), std::exp(-0.1 - 0.5 * 19.9), 1e-12);
+  const auto times = s.SamplingTimes(20);
+  ASSERT_EQ(times.size(), 21U);
+  EXPECT_DOUBLE_EQ(times.front(), 1.0);
+  EXPECT_NEAR(times[19], 1e-3, 1e-12);
+  EXPECT_DOUBLE_EQ(times.back(), 0.0);
+}
+
+TEST(PlanNoising, HoldsFrameZeroAndMasksItFromTheLoss) {
+  const NoiseSchedule s(ScheduleOptions{});
+  at::Generator gen = at::detail::createCPUGenerator(1);
+  const at::Tensor plan = torch::randn({8, 5, 3});
+  const NoisedPlans n = NoisePlans(s, plan, gen);
+  EXPECT_TRUE(torch::equal(n.x_t.select(1, 0), plan.select(1, 0)));
+  EXPECT_TRUE((n.t >= 1e-3).all().item<bool>() && (n.t <= 1.0).all().item<bool>());
+  // A prediction wrong only on frame 0 has zero loss; wrong by 1 everywhere else, loss 1.
+  at::Tensor predicted = n.noise.clone();
+  predicted.select(1, 0).fill_(100.0);
+  EXPECT_FLOAT_EQ(MaskedEpsilonLoss(predicted, n.noise).item<float>(), 0.0F);
+  EXPECT_FLOAT_EQ(MaskedEpsilonLoss(n.noise + 1.0, n.noise).item<float>(), 1.0F);
+  const at::Tensor w = torch::tensor({2.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F, 0.0F});
+  EXPECT_FLOAT_EQ(MaskedEpsilonLoss(n.noise + 1.0, n.noise, w).item<float>(), 0.25F);
+}
+
+// With the oracle ε of a single point x_0, ε(x, t) = (x − α(t)x_0)/σ(t), deterministic DDIM's x̂_0
+// is x_0 at every step, so sampling must return x_0 (to float rounding) — for any step count.
+TEST(Sampler, DdimWithOracleEpsilonReproducesX0) {
+  for (const char* kind : {"linear", "cosine"}) {
+    ScheduleOptions o;
+    o.kind = kind;
+    const NoiseSchedule s(o);
+    const at::Tensor x0 = torch::randn({4, 6, 3});
+    const Denoiser oracle = [&](const at::Tensor& x, const at::Tensor& t) {
+      const at::Tensor ab = s.AlphaBar(t).view({-1, 1, 1});
+      return (x - ab.sqrt() * x0) / (1 - ab).sqrt();
+    };
+    for (int steps : {1, 5, 20}) {
+      SamplerOptions options;
+      options.steps = steps;
+      at::Generator gen = at::detail::createCPUGenerator(3);
+      SamplerCounts counts;
+      const at::Tensor out = SamplePlans(s, oracle, x0.select(1, 0), 6, options, nullptr, gen, &counts);
+      EXPECT_TRUE(torch::allclose(out, x0, 1e-4, 1e-4)) << kind << " steps " << steps;
+      EXPECT_EQ(counts.denoiser_calls, steps);
+    }
+  }
+}
+
+// A guide that pushes every coordinate, including frame 0, by a large random amount.
+class NoisyGuide : public Guide {
+ public:
+  at::Tensor Gradient(const at::Tensor& x, const at::Tensor&) override {
+    ++calls;
+    return torch::randn(x.sizes()) * 10;
+  }
+  int calls = 0;
+};
+
+TEST(Sampler, FrameZeroEqualsStateExactlyAfterGuidedSampling) {
+  const NoiseSchedule s(ScheduleOptions{});
+  const Denoiser zero = [](const at::Tensor& x, const at::Tensor&) { return torch::zeros_like(x); };
+  const at::Tensor state = torch::randn({5, 3});
+  for (const char* kind : {"ddim", "ddpm"}) {
+    SamplerOptions options;
+    options.kind = kind;
+    options.steps = 7;
+    options.guide_scale = 2.0;
+    options.eta = 0.5;
+    NoisyGuide guide;
+    at::Generator gen = at::detail::createCPUGenerator(4);
+    const at::Tensor out = SamplePlans(s, zero, state, 9, options, &guide, gen);
+    EXPECT_TRUE(torch::equal(out.select(1, 0), state)) << kind;
+    EXPECT_EQ(guide.calls, 7) << kind;
+  }
+}
+
+TEST(Sampler, SameGeneratorSeedSamePlans) {
+  const NoiseSchedule s(ScheduleOptions{});
+  const Denoiser shrink = [](const at::Tensor& x, const at::Tensor&) { return 0.5 * x; };
+  const at::Tensor state = torch::zeros({2, 2});
+  SamplerOptions options;
+  options.kind = "ddpm";
+  at::Generator a = at::detail::createCPUGenerator(9), b = at::detail::createCPUGenerator(9);
+  EXPECT_TRUE(torch::equal(SamplePlans(s, shrink, state, 4, options, nullptr, a),
+                           SamplePlans(s, shrink, state, 4, options, nullptr, b)));
+  options.kind = "euler";
+  RSD_EXPECT_ERROR(SamplePlans(s, shrink, state, 4, options, nullptr, a), "use ddim or ddpm");
+}
+
+}  // namespace
+}  // namespace rsd::diffusion
