@@ -22,4 +22,9 @@ target_link_libraries(rsd_test_support INTERFACE rsd::nn rsd::diffusion rsd::cri
 rsd_add_test_binary(rsd_model_tests fast
   model/diffusion_test.cc model/critic_test.cc model/rs_diffuser_test.cc)
 
-rsd_add_test_binary(rsd_three_behaviours_test fast model/three_behaviours_test.cc)
+# One ctest entry for the whole binary: its tests share one trained model (SetUpTestSuite), which
+# per-test discovery would train once per test.
+add_executable(rsd_three_behaviours_test model/three_behaviours_test.cc)
+target_link_libraries(rsd_three_behaviours_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+add_test(NAME ThreeBehaviours COMMAND rsd_three_behaviours_test)
+set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast)

@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -27,7 +28,16 @@ class CommandRegistry {
   std::vector<std::pair<CLI::App*, std::function<void()>>> entries_;
 };
 
+// The command line `rsd` was started with, as one string (recorded in run directories).
+inline std::string& CommandLine() {
+  static std::string line;
+  return line;
+}
+
 void RegisterDataCommands(CLI::App& app, CommandRegistry& commands);
+void RegisterEnvCommands(CLI::App& app, CommandRegistry& commands);
+void RegisterCollectCommand(CLI::App& app, CommandRegistry& commands);
+void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
 

@@ -21,6 +21,11 @@ int main(int argc, char** argv) {
   rsd::cli::RegisterDataCommands(app, commands);
   rsd::cli::RegisterTrainCommand(app, commands);
   rsd::cli::RegisterPlanCommand(app, commands);
+  rsd::cli::RegisterEnvCommands(app, commands);
+  rsd::cli::RegisterCollectCommand(app, commands);
+  rsd::cli::RegisterEvalCommand(app, commands);
+  rsd::cli::CommandLine() = "rsd";
+  for (int i = 1; i < argc; ++i) rsd::cli::CommandLine() += std::string(" ") + argv[i];
 
   try {
     app.parse(argc, argv);

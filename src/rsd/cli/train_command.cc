@@ -9,7 +9,12 @@
 #include "rsd/cli/run_dir.h"
 #include "rsd/core/config.h"
 #include "rsd/core/error.h"
+#include "rsd/core/atomic_file.h"
 #include "rsd/data/dataset_io.h"
+#include "rsd/data/dataset_summary.h"
+#include "rsd/eval/report.h"
+
+#include <nlohmann/json.hpp>
 
 namespace fs = std::filesystem;
 
@@ -24,6 +29,21 @@ struct TrainArgs {
   std::string seeds;
   bool resume = false;
 };
+
+// What the run was trained on: path, size, behaviour statistics and provenance, for the report.
+void WriteDatasetRecord(const fs::path& path, const std::string& source, const data::OfflineDataset& d) {
+  const data::DatasetSummary s = data::Summarize(d);
+  nlohmann::json j = {{"path", source},
+                      {"transitions", s.transitions},
+                      {"episodes", s.episodes},
+                      {"return_mean", s.returns.mean},
+                      {"return_median", s.returns.median},
+                      {"return_cvar_0.1", s.returns.cvar},
+                      {"penalties", s.penalties},
+                      {"violations", s.violations},
+                      {"metadata", s.metadata}};
+  core::WriteFileAtomic(path, j.dump(2) + "\n");
+}
 
 void RunTrain(const TrainArgs& args) {
   const fs::path run(args.out);
@@ -49,6 +69,8 @@ void RunTrain(const TrainArgs& args) {
   const data::OfflineDataset dataset = data::LoadDataset(args.data);
   fs::create_directories(run);
   config.WriteResolved(saved_config);
+  eval::RecordCommand(run, CommandLine());
+  WriteDatasetRecord(run / "dataset.json", args.data, dataset);
 
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace rsd::data {
 namespace {
 
@@ -46,7 +48,12 @@ std::string FormatSummary(const DatasetSummary& s, const std::string& source) {
   const auto count_text = [](int64_t v) { return v < 0 ? std::string("n/a") : std::to_string(v); };
   out += fmt::format("penalties    {}\n", count_text(s.penalties));
   out += fmt::format("violations   {}   (steps in the risky condition)\n", count_text(s.violations));
-  for (const auto& [key, value] : s.metadata) out += fmt::format("metadata     {} = {}\n", key, value);
+  for (const auto& [key, value] : s.metadata) {
+    // Embedded config files are shown by size; `h5dump -d metadata/KEY` prints them whole.
+    const auto lines = std::count(value.begin(), value.end(), '\n');
+    out += lines > 0 ? fmt::format("metadata     {} = ({} lines of text)\n", key, lines)
+                     : fmt::format("metadata     {} = {}\n", key, value);
+  }
   return out;
 }
 

@@ -1,0 +1,99 @@
+// `rsd env replay`: steps an environment through a given action sequence and writes one row per
+// step, so dynamics can be debugged and compared step by step with another implementation.
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "rsd/cli/commands.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/config.h"
+#include "rsd/core/error.h"
+#include "rsd/envs/env.h"
+
+namespace rsd::cli {
+namespace {
+
+struct ReplayArgs {
+  std::string env;
+  uint64_t seed = 0;
+  std::string actions;
+  std::string init;
+  std::string out;
+  std::vector<std::string> sets;
+};
+
+std::vector<double> ParseNumbers(const std::string& line, const std::string& where) {
+  std::vector<double> values;
+  std::stringstream in(line);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    RSD_CHECK(used > 0 && item.find_first_not_of(" \t\r", used) == std::string::npos,
+              "{}: '{}' is not a number", where, item);
+    values.push_back(v);
+  }
+  return values;
+}
+
+void RunReplay(const ReplayArgs& args) {
+  core::Config config;
+  config.Override(args.sets);
+  std::unique_ptr<envs::Env> env = envs::MakeEnv(args.env, config);
+  config.CheckAllUsed();
+  const envs::EnvSpec spec = env->spec();
+  env->Reset(args.seed);
+  if (!args.init.empty()) env->SetState(ParseNumbers(args.init, "--init"));  // after Reset: keeps its seed
+  std::istringstream lines(core::ReadFile(args.actions));
+  std::string line;
+  std::string csv = "step";
+  for (int d = 0; d < spec.obs_dim; ++d) csv += fmt::format(",obs{}", d);
+  csv += ",reward,terminated,truncated,risky,penalized\n";
+  int step = 0, line_number = 0;
+  while (std::getline(lines, line)) {
+    ++line_number;
+    if (line.empty() || line[0] == '#' || (line_number == 1 && std::isalpha(static_cast<unsigned char>(line[0])))) {
+      continue;  // blank lines, comments and a header row
+    }
+    const std::vector<double> action =
+        ParseNumbers(line, fmt::format("{} line {}", args.actions, line_number));
+    RSD_CHECK(static_cast<int>(action.size()) == spec.act_dim,
+              "{} line {}: {} values, but {} takes {} actions per step", args.actions, line_number,
+              action.size(), spec.name, spec.act_dim);
+    const envs::StepResult r = env->Step(action);
+    csv += fmt::format("{}", step++);
+    for (double v : r.obs) csv += fmt::format(",{:.10g}", v);
+    csv += fmt::format(",{:.10g},{},{},{},{}\n", r.reward, int(r.terminated), int(r.truncated),
+                       int(r.risky), int(r.penalized));
+    if (r.terminated || r.truncated) break;
+  }
+  if (args.out.empty()) {
+    std::cout << csv;
+  } else {
+    core::WriteFileAtomic(args.out, csv);
+    std::cout << fmt::format("{} steps written to {}\n", step, args.out);
+  }
+}
+
+}  // namespace
+
+void RegisterEnvCommands(CLI::App& app, CommandRegistry& commands) {
+  CLI::App* env = app.add_subcommand("env", "Benchmark environments");
+  env->require_subcommand(1);
+  auto args = std::make_shared<ReplayArgs>();
+  CLI::App* replay = env->add_subcommand("replay", "Step an environment through an action CSV, one row per step");
+  replay->add_option("--env", args->env, "environment name (e.g. risky-pointmass)")->required();
+  replay->add_option("--seed", args->seed, "reset seed (start state and penalty draws)")->default_val(0);
+  replay->add_option("--actions", args->actions, "CSV file: one action per line")->required();
+  replay->add_option("--init", args->init, "start state instead of the seeded reset (e.g. 0.5,0.2)");
+  replay->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
+  replay->add_option("--out", args->out, "write the rows to this CSV (default: stdout)");
+  commands.Add(replay, [args] { RunReplay(*args); });
+}
+
+}  // namespace rsd::cli

@@ -1,0 +1,186 @@
+// `rsd eval`: evaluates every trained seed of a run under one or more risk settings, prints the
+// paper's table row (and the Table 3-style sweep for a list), writes eval/<risk>.json, per-episode
+// CSVs and pictures, and rebuilds report.md.
+#include <spdlog/spdlog.h>
+#include <torch/torch.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/agents/rs_diffuser/rs_diffuser.h"
+#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/cli/commands.h"
+#include "rsd/cli/run_dir.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/config.h"
+#include "rsd/core/rng.h"
+#include "rsd/envs/point_mass.h"
+#include "rsd/eval/metrics.h"
+#include "rsd/eval/plots.h"
+#include "rsd/eval/report.h"
+#include "rsd/eval/rollout.h"
+#include "rsd/nn/runtime.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::cli {
+namespace {
+
+struct EvalArgs {
+  std::string run;
+  std::string env;
+  std::string risks = "cvar:0.1";
+  double scale = 0;
+  bool scale_given = false;
+  int episodes = 100;
+  uint64_t eval_seed = 1000;
+  int candidates = 0;  // 0: the preset's
+  int steps = 0;       // 0: the preset's
+  bool no_reference = false;
+  std::vector<std::string> sets;
+  int threads = 1;
+};
+
+std::vector<std::string> SplitRisks(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) out.push_back(item);
+  return out;
+}
+
+void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
+                      const std::vector<eval::EvalRun>& runs) {
+  std::string csv = "seed,episode,return,length,violations,penalties,terminated\n";
+  for (size_t s = 0; s < runs.size(); ++s) {
+    for (size_t i = 0; i < runs[s].episodes.size(); ++i) {
+      const eval::EpisodeRecord& e = runs[s].episodes[i];
+      csv += fmt::format("{},{},{:.6g},{},{},{},{}\n", seeds[s], i, e.episode_return, e.length,
+                         e.violations, e.penalties, int(e.terminated));
+    }
+  }
+  core::WriteFileAtomic(path, csv);
+}
+
+void RunEval(const EvalArgs& args) {
+  nn::ConfigureRuntime(args.threads);
+  const fs::path run(args.run);
+  const std::vector<int64_t> seeds = TrainedSeeds(run);
+  core::Config run_config = fs::exists(run / "config.toml") ? core::Config::FromFile(run / "config.toml") : core::Config();
+  const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
+  core::Config env_config;
+  env_config.Override(args.sets);
+  envs::MakeEnv(args.env, env_config);
+  env_config.CheckAllUsed();
+
+  std::vector<std::string> risks = SplitRisks(args.risks);
+  for (const auto& r : risks) {
+    if (r != "none") risk::ParseRisk(r);  // reject bad specs before any work
+  }
+  if (risks.size() > 1 && !args.no_reference && std::find(risks.begin(), risks.end(), "none") == risks.end()) {
+    risks.push_back("none");  // unguided sampling, for reference
+  }
+  std::vector<agents::RsDiffuser> models;
+  for (int64_t seed : seeds) models.push_back(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(SeedDir(run, seed))));
+
+  fs::create_directories(run / "eval");
+  eval::RecordCommand(run, CommandLine());
+  std::string table = fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}  ({} seeds × {} episodes)\n", "risk",
+                                  "scale", "mean", "median", "CVaR_0.1", "violations", seeds.size(), args.episodes);
+  for (const std::string& risk_spec : risks) {
+    agents::PlanOptions options = preset;
+    options.risk = risk_spec;
+    if (args.scale_given) options.sampler.guide_scale = args.scale;
+    if (args.candidates > 0) options.candidates = args.candidates;
+    if (args.steps > 0) options.sampler.steps = args.steps;
+    if (risk_spec == "none") options.sampler.guide_scale = 0.0;
+    std::vector<eval::EvalRun> runs;
+    std::vector<eval::EpisodeMetrics> metrics;
+    nlohmann::json per_seed = nlohmann::json::array();
+    int64_t denoiser_calls = 0, guide_calls = 0, decisions = 0;
+    double ms_per_decision = 0;
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      agents::RsDiffuser& model = models[s];
+      model.SetPlanOptions(options);
+      model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
+      const agents::PlanCounts before = model.counts();
+      // The same start states and penalty streams for every seed and risk: paired comparisons.
+      runs.push_back(eval::RunEpisodes(args.env, env_config, model, args.episodes, args.eval_seed));
+      metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
+      const agents::PlanCounts& after = model.counts();
+      denoiser_calls += after.denoiser_calls - before.denoiser_calls;
+      guide_calls += after.guide_calls - before.guide_calls;
+      decisions += after.decisions - before.decisions;
+      ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
+      nlohmann::json j = eval::ToJson(metrics.back());
+      j["seed"] = seeds[s];
+      j["seconds"] = runs.back().seconds;
+      per_seed.push_back(j);
+      spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", risk_spec, seeds[s],
+                   metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
+    }
+    const eval::SeedAggregate agg = eval::Aggregate(metrics);
+    const std::string stem = eval::RiskFileStem(risk_spec);
+    const nlohmann::json out = {
+        {"env", args.env},
+        {"risk", risk_spec},
+        {"scale", options.sampler.guide_scale},
+        {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
+        {"candidates", options.candidates},
+        {"episodes", args.episodes},
+        {"eval_seed", args.eval_seed},
+        {"per_seed", per_seed},
+        {"aggregate", eval::ToJson(agg)},
+        {"cost",
+         {{"ms_per_decision", ms_per_decision},
+          {"decisions", decisions},
+          {"denoiser_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(denoiser_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0},
+          {"guide_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(guide_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0}}}};
+    core::WriteFileAtomic(run / "eval" / (stem + ".json"), out.dump(2) + "\n");
+    WriteEpisodesCsv(run / "eval" / (stem + "_episodes.csv"), seeds, runs);
+    if (args.env == "risky-pointmass") {
+      envs::PointMassOptions pm = envs::ReadPointMassOptions(env_config);
+      eval::PlotPaths(run / "eval" / (stem + "_paths.png"), runs.front().episodes,
+                      eval::ArenaDrawing{pm.disk_x, pm.disk_y, pm.disk_radius, pm.goal_x, pm.goal_y},
+                      fmt::format("{} (seed {}), {} episodes", risk_spec, seeds.front(), args.episodes));
+    }
+    std::vector<double> returns;
+    for (const auto& r : runs) {
+      for (const auto& e : r.episodes) returns.push_back(e.episode_return);
+    }
+    eval::PlotReturnHistogram(run / "eval" / (stem + "_returns.png"), returns,
+                              fmt::format("episode returns under {} (all seeds)", risk_spec));
+    const auto cell = [](const eval::MetricSpread& m) { return fmt::format("{:.2f} ± {:.2f}", m.mean, m.std); };
+    table += fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}\n", risk_spec, options.sampler.guide_scale,
+                         cell(agg.mean), cell(agg.median), cell(agg.cvar), cell(agg.violations));
+  }
+  std::cout << table;
+  if (!eval::GnuplotAvailable()) std::cout << "(no pictures: gnuplot is not installed)\n";
+  std::cout << "report: " << eval::WriteRunReport(run).string() << "\n";
+}
+
+}  // namespace
+
+void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* cmd = app.add_subcommand("eval", "Evaluate every seed of a run; table, JSON, CSV, pictures, report.md");
+  cmd->add_option("--run", args->run, "run directory (runs/NAME)")->required();
+  cmd->add_option("--env", args->env, "environment name (e.g. risky-pointmass)")->required();
+  cmd->add_option("--risk", args->risks, "risk spec or comma list: cvar:0.05,cvar:0.1,var:0.1,mean,upper:0.1,none")
+      ->default_val("cvar:0.1");
+  cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
+  cmd->add_option("--episodes", args->episodes, "episodes per seed")->default_val(100)->check(CLI::PositiveNumber);
+  cmd->add_option("--eval-seed", args->eval_seed, "seed of the evaluation episodes")->default_val(1000);
+  cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)");
+  cmd->add_option("--steps", args->steps, "sampling steps (default: preset)");
+  cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
+  cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
+  cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
+  commands.Add(cmd, [args, cmd] {
+    args->scale_given = cmd->count("--scale") > 0;
+    RunEval(*args);
+  });
+}
+
+}  // namespace rsd::cli

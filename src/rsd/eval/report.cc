@@ -1,0 +1,118 @@
+#include "rsd/eval/report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "rsd/core/atomic_file.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::eval {
+namespace {
+
+std::string Cell(const nlohmann::json& spread, int digits) {
+  return fmt::format("{:.{}f} ± {:.{}f}", spread.at("mean").get<double>(), digits,
+                     spread.at("std").get<double>(), digits);
+}
+
+}  // namespace
+
+void RecordCommand(const fs::path& run, const std::string& command) {
+  fs::create_directories(run);
+  std::ofstream out(run / "commands.txt", std::ios::app);
+  out << command << "\n";
+}
+
+void RecordCommand(const fs::path& run, int argc, char** argv) {
+  std::string line = "rsd";
+  for (int i = 1; i < argc; ++i) line += std::string(" ") + argv[i];
+  RecordCommand(run, line);
+}
+
+std::string RiskFileStem(const std::string& risk) {
+  std::string stem = risk;
+  std::replace(stem.begin(), stem.end(), ':', '_');
+  return stem;
+}
+
+fs::path WriteRunReport(const fs::path& run) {
+  std::string md = fmt::format("# RS-Diffuser run `{}`\n\n", run.filename().string());
+
+  // The evaluations, in the order of the paper's Table 3 sweep where possible.
+  std::vector<nlohmann::json> evals;
+  if (fs::is_directory(run / "eval")) {
+    for (const auto& entry : fs::directory_iterator(run / "eval")) {
+      if (entry.path().extension() == ".json") evals.push_back(nlohmann::json::parse(core::ReadFile(entry.path())));
+    }
+  }
+  std::sort(evals.begin(), evals.end(), [](const auto& a, const auto& b) {
+    return a.at("risk").template get<std::string>() < b.at("risk").template get<std::string>();
+  });
+  if (!evals.empty()) {
+    const nlohmann::json& first = evals.front();
+    md += fmt::format("Environment `{}`, {} episodes per seed, {} seed(s); each cell is mean ± std over seeds.\n\n",
+                      first.at("env").get<std::string>(), first.at("episodes").get<int>(),
+                      first.at("aggregate").at("seeds").get<int>());
+    md += "| risk | scale | mean | median | CVaR_0.1 | violations | penalties | success | ms/decision |\n";
+    md += "|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& e : evals) {
+      const auto& a = e.at("aggregate");
+      md += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", e.at("risk").get<std::string>(),
+                        e.at("scale").get<double>(), Cell(a.at("mean"), 2), Cell(a.at("median"), 2),
+                        Cell(a.at("cvar_0.1"), 2), Cell(a.at("violations"), 2), Cell(a.at("penalties"), 2),
+                        Cell(a.at("success"), 2), e.at("cost").at("ms_per_decision").get<double>());
+    }
+    if (first.at("env") == "risky-pointmass") {
+      md += "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
+    }
+    md += "\nViolations: steps per episode inside the risky region. Penalties: random penalties fired per episode.\n";
+    md += "CVaR_0.1: mean of the lowest 10 % of episode returns (at least one episode).\n\n";
+    md += "## Pictures\n\n";
+    for (const auto& e : evals) {
+      const std::string stem = RiskFileStem(e.at("risk").get<std::string>());
+      if (fs::exists(run / "eval" / (stem + "_paths.png"))) {
+        md += fmt::format("`{}`: ![paths](eval/{}_paths.png) ![returns](eval/{}_returns.png)\n\n",
+                          e.at("risk").get<std::string>(), stem, stem);
+      } else {
+        md += fmt::format("`{}`: no pictures (gnuplot not installed; `scripts/setup-deps.sh` installs it)\n\n",
+                          e.at("risk").get<std::string>());
+      }
+    }
+  } else {
+    md += "No evaluations yet: run `rsd eval --run " + run.string() + " --env ENV --risk cvar:0.1`.\n\n";
+  }
+
+  if (fs::exists(run / "dataset.json")) {
+    const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
+    md += "## Dataset\n\n";
+    md += fmt::format("`{}`: {} transitions, {} episodes; episode return mean {:.2f}, median {:.2f}, CVaR_0.1 {:.2f}; "
+                      "{} penalties, {} violation steps.\n\n",
+                      d.at("path").get<std::string>(), d.at("transitions").get<int64_t>(), d.at("episodes").get<int64_t>(),
+                      d.at("return_mean").get<double>(), d.at("return_median").get<double>(),
+                      d.at("return_cvar_0.1").get<double>(), d.at("penalties").get<int64_t>(),
+                      d.at("violations").get<int64_t>());
+    if (d.contains("metadata")) {
+      md += "| provenance | value |\n|---|---|\n";
+      for (const auto& [key, value] : d.at("metadata").items()) {
+        std::string v = value.get<std::string>();
+        if (v.find('\n') != std::string::npos) continue;  // long config blobs stay in the file
+        md += fmt::format("| {} | {} |\n", key, v);
+      }
+      md += "\n";
+    }
+  }
+  if (fs::exists(run / "config.toml")) {
+    md += "## Preset (resolved config)\n\n```toml\n" + core::ReadFile(run / "config.toml") + "```\n\n";
+  }
+  if (fs::exists(run / "commands.txt")) {
+    md += "## Commands\n\n```sh\n" + core::ReadFile(run / "commands.txt") + "```\n";
+  }
+  const fs::path path = run / "report.md";
+  core::WriteFileAtomic(path, md);
+  return path;
+}
+
+}  // namespace rsd::eval

@@ -1,0 +1,37 @@
+// Batched evaluation rollouts: E episodes run side by side in a VectorEnv, and the policy is asked
+// for actions for every live episode in one call per step (BENCHMARKS.md's protocol: undiscounted
+// returns with penalties, violations = steps in the risky condition, penalties fired, lengths).
+//
+//   rsd::eval::EvalRun run = rsd::eval::RunEpisodes("risky-pointmass", config, policy, 100, seed);
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "rsd/agents/policy.h"
+#include "rsd/core/config.h"
+
+namespace rsd::eval {
+
+struct EpisodeRecord {
+  double episode_return = 0;
+  int length = 0;
+  int violations = 0;
+  int penalties = 0;
+  bool terminated = false;
+  std::vector<double> path_x, path_y;  // positions visited (for arena plots); empty if none
+};
+
+struct EvalRun {
+  std::vector<EpisodeRecord> episodes;
+  double seconds = 0;
+  int64_t policy_calls = 0;    // batched Act calls
+  int64_t decisions = 0;       // per-episode decisions (sum of live episodes over calls)
+  double ms_per_decision = 0;  // wall time of Act per decision
+};
+
+EvalRun RunEpisodes(const std::string& env_name, core::Config& env_config, agents::Policy& policy,
+                    int episodes, uint64_t seed);
+
+}  // namespace rsd::eval
