@@ -28,3 +28,16 @@ add_executable(rsd_three_behaviours_test model/three_behaviours_test.cc)
 target_link_libraries(rsd_three_behaviours_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
 add_test(NAME ThreeBehaviours COMMAND rsd_three_behaviours_test)
 set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast)
+
+target_link_libraries(rsd_test_support INTERFACE rsd::envs rsd::eval)
+
+rsd_add_test_binary(rsd_benchmark_tests fast
+  envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc)
+
+add_executable(rsd_end_to_end_test eval/end_to_end_test.cc)
+target_link_libraries(rsd_end_to_end_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+target_compile_definitions(rsd_end_to_end_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
+                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(rsd_end_to_end_test rsd)
+add_test(NAME EndToEnd COMMAND rsd_end_to_end_test)
+set_tests_properties(EndToEnd PROPERTIES LABELS fast)

@@ -105,11 +105,10 @@ void RunPlan(const PlanArgs& args) {
   std::cout << fmt::format("{} plans from {} under {} (scale {}): rho mean {:.3f}, min {:.3f}, max {:.3f}\n",
                            args.count, seed_dir.string(), args.risk, options.sampler.guide_scale,
                            s.mean, s.min, s.max);
-  const at::Tensor final_states = result.plans.select(1, frames - 1);
-  std::cout << fmt::format("final planned state: mean [{}]\n",
-                           fmt::join(std::vector<float>(final_states.mean(0).data_ptr<float>(),
-                                                        final_states.mean(0).data_ptr<float>() + dim),
-                                     ", "));
+  const at::Tensor final_mean = result.plans.select(1, frames - 1).mean(0).contiguous();  // [D]
+  const float* m = final_mean.data_ptr<float>();
+  std::cout << fmt::format("\nfinal planned state, mean over plans: [{}]\n",
+                           fmt::join(std::vector<float>(m, m + dim), ", "));
   if (!args.out.empty()) std::cout << "plans written to " << args.out << "\n";
 }
 
