@@ -38,6 +38,7 @@ void RegisterDataCommands(CLI::App& app, CommandRegistry& commands);
 void RegisterEnvCommands(CLI::App& app, CommandRegistry& commands);
 void RegisterCollectCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands);
+void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
 

@@ -1,0 +1,176 @@
+// `rsd bench`: times the hot paths in-process on fixed shapes (warm-up, then the median of several
+// repetitions) and prints one JSON line, so figures compare across versions and implementations.
+//   --what train   one planner update: DiT d_model 256, 2 blocks, 8 heads, H = 32 (33 frames),
+//                  ε-loss with frame 0 inpainted, Adam                          → train_step_ms
+//   --what critic  one quantile-critic update, same trunk, 32 quantiles, Huber → critic_step_ms
+//   --what plan    one guided decision: DDIM 20 steps, CVaR_0.1 gradient each step, --plans P → plan_ms
+//   --what eval    100 Risky PointMass episodes with batched planning           → decisions_per_s
+//   --what sgemm   the machine's single-precision matrix-product rate          → gflops
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "rsd/agents/rs_diffuser/rs_diffuser.h"
+#include "rsd/cli/commands.h"
+#include "rsd/core/error.h"
+#include "rsd/critic/quantile_critic.h"
+#include "rsd/critic/risk_guide.h"
+#include "rsd/diffusion/plan_noising.h"
+#include "rsd/diffusion/sampler.h"
+#include "rsd/eval/rollout.h"
+#include "rsd/nn/dit.h"
+#include "rsd/nn/runtime.h"
+
+namespace rsd::cli {
+namespace {
+
+struct BenchArgs {
+  std::string what = "plan";
+  int threads = 1;
+  int batch = 256;
+  int obs_dim = 4;
+  int plans = 1;
+  int repeats = 5;
+  int warmup = 2;
+  int d_model = 256;
+  int depth = 2;
+  int heads = 8;
+  int horizon = 32;
+};
+
+double MedianMs(int warmup, int repeats, const std::function<void()>& work) {
+  for (int i = 0; i < warmup; ++i) work();
+  std::vector<double> ms;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    work();
+    ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+nn::DitOptions Dit(const BenchArgs& a) {
+  nn::DitOptions o;
+  o.in_dim = a.obs_dim;
+  o.frames = a.horizon + 1;
+  o.d_model = a.d_model;
+  o.depth = a.depth;
+  o.heads = a.heads;
+  return o;
+}
+
+// Multiply-adds of one DiT trunk forward pass over B plans (matrix products only, ×2 for FLOPs).
+double DitForwardFlops(const nn::DitOptions& o, int64_t b) {
+  const double t = static_cast<double>(o.frames), d = static_cast<double>(o.d_model);
+  const double per_block = t * (3 * d * d + d * d + 2 * o.mlp_ratio * d * d) + 2 * t * t * d + 6 * d * d;
+  const double time_embedding = (d / 4) * d + d * d;
+  return 2.0 * b * (o.depth * per_block + t * o.in_dim * d + time_embedding + t * d * o.in_dim + 2 * d * d);
+}
+
+nlohmann::json RunBench(const BenchArgs& a) {
+  nn::ConfigureRuntime(a.threads);
+  torch::manual_seed(0);
+  at::Generator gen = at::detail::createCPUGenerator(0);
+  const diffusion::NoiseSchedule schedule{diffusion::ScheduleOptions{}};
+  nlohmann::json out = {{"what", a.what}, {"threads", a.threads}, {"obs_dim", a.obs_dim},
+                        {"d_model", a.d_model}, {"depth", a.depth}, {"heads", a.heads},
+                        {"frames", a.horizon + 1}, {"repeats", a.repeats}};
+  if (a.what == "sgemm") {
+    const int64_t n = 1024;
+    const at::Tensor x = torch::randn({n, n}), y = torch::randn({n, n});
+    const double ms = MedianMs(a.warmup, a.repeats, [&] { (void)x.matmul(y); });
+    out["n"] = n;
+    out["gflops"] = 2.0 * n * n * n / (ms * 1e6);
+  } else if (a.what == "train") {
+    nn::DitDenoiser planner(Dit(a));
+    torch::optim::Adam adam(planner->parameters(), torch::optim::AdamOptions(3e-4));
+    const at::Tensor plans = torch::randn({a.batch, a.horizon + 1, a.obs_dim});
+    const double ms = MedianMs(a.warmup, a.repeats, [&] {
+      const diffusion::NoisedPlans n = diffusion::NoisePlans(schedule, plans, gen);
+      const at::Tensor loss = diffusion::MaskedEpsilonLoss(planner->forward(n.x_t, n.t), n.noise);
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+    });
+    out["batch"] = a.batch;
+    out["train_step_ms"] = ms;
+    out["gflops"] = 3.0 * DitForwardFlops(Dit(a), a.batch) / (ms * 1e6);  // forward + 2× backward
+  } else if (a.what == "critic") {
+    critic::QuantileCriticOptions co;
+    co.trunk = Dit(a);
+    critic::QuantileCritic critic(co);
+    torch::optim::Adam adam(critic->parameters(), torch::optim::AdamOptions(3e-4));
+    const at::Tensor plans = torch::randn({a.batch, a.horizon + 1, a.obs_dim});
+    const at::Tensor returns = torch::rand({a.batch}) * 2 - 1;
+    const double ms = MedianMs(a.warmup, a.repeats, [&] {
+      const diffusion::NoisedPlans n = diffusion::NoisePlans(schedule, plans, gen);
+      const at::Tensor loss = critic::QuantileHuberLoss(critic->forward(n.x_t, n.t), returns, 1.0);
+      adam.zero_grad();
+      loss.backward();
+      adam.step();
+    });
+    out["batch"] = a.batch;
+    out["critic_step_ms"] = ms;
+    out["gflops"] = 3.0 * DitForwardFlops(Dit(a), a.batch) / (ms * 1e6);
+  } else if (a.what == "plan" || a.what == "eval") {
+    agents::ModelOptions mo;
+    mo.horizon = a.horizon;
+    mo.planner_d_model = mo.critic_d_model = a.d_model;
+    mo.planner_depth = mo.critic_depth = a.depth;
+    mo.planner_heads = mo.critic_heads = a.heads;
+    agents::TaskShape shape{a.obs_dim, 2, -0.1, 0.1,
+                            data::Normalizer(std::vector<float>(a.obs_dim, 0.5F), std::vector<float>(a.obs_dim, 0.3F)),
+                            data::ReturnScale{-100, 0}};
+    if (a.what == "eval") shape.obs_dim = 4;
+    agents::RsDiffuser model(mo, shape, 0);
+    agents::PlanOptions po;
+    po.risk = "cvar:0.1";
+    po.sampler.guide_scale = 1.0;
+    model.SetPlanOptions(po);
+    if (a.what == "plan") {
+      const at::Tensor obs = torch::rand({a.plans, a.obs_dim});
+      const double ms = MedianMs(a.warmup, a.repeats, [&] { (void)model.Plan(obs); });
+      out["plans"] = a.plans;
+      out["plan_ms"] = ms;
+      // 20 denoiser forwards + 20 critic forward/backward (≈ 3 forwards) + ranking forward.
+      out["gflops"] = (20 * DitForwardFlops(Dit(a), a.plans) * 4 + DitForwardFlops(Dit(a), a.plans)) / (ms * 1e6);
+    } else {
+      core::Config env_config;
+      const eval::EvalRun run = eval::RunEpisodes("risky-pointmass", env_config, model, 100, 0);
+      out["episodes"] = 100;
+      out["decisions"] = run.decisions;
+      out["batched_calls"] = run.policy_calls;
+      out["seconds"] = run.seconds;
+      out["decisions_per_s"] = static_cast<double>(run.decisions) / run.seconds;
+      out["note"] = "untrained weights: episode lengths, not the cost per call, differ from a trained model";
+    }
+  } else {
+    RSD_FAIL("--what '{}' is unknown; use train, critic, plan, eval or sgemm", a.what);
+  }
+  return out;
+}
+
+}  // namespace
+
+void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
+  auto a = std::make_shared<BenchArgs>();
+  CLI::App* cmd = app.add_subcommand("bench", "Time the hot paths on fixed shapes; prints one JSON line");
+  cmd->add_option("--what", a->what, "train, critic, plan, eval or sgemm")->default_val("plan");
+  cmd->add_option("--threads", a->threads, "intra-op threads")->default_val(1);
+  cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
+  cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);
+  cmd->add_option("--plans", a->plans, "plans per guided decision")->default_val(1);
+  cmd->add_option("--repeats", a->repeats, "timed repetitions (median reported)")->default_val(5);
+  cmd->add_option("--warmup", a->warmup, "untimed repetitions first")->default_val(2);
+  cmd->add_option("--d-model", a->d_model, "DiT width")->default_val(256);
+  cmd->add_option("--depth", a->depth, "DiT blocks")->default_val(2);
+  cmd->add_option("--heads", a->heads, "attention heads")->default_val(8);
+  cmd->add_option("--horizon", a->horizon, "plan horizon H")->default_val(32);
+  commands.Add(cmd, [a] { std::cout << RunBench(*a).dump() << "\n"; });
+}
+
+}  // namespace rsd::cli
