@@ -136,8 +136,9 @@ nlohmann::json RunBench(const BenchArgs& a) {
       const double ms = MedianMs(a.warmup, a.repeats, [&] { (void)model.Plan(obs); });
       out["plans"] = a.plans;
       out["plan_ms"] = ms;
-      // 20 denoiser forwards + 20 critic forward/backward (≈ 3 forwards) + ranking forward.
-      out["gflops"] = (20 * DitForwardFlops(Dit(a), a.plans) * 4 + DitForwardFlops(Dit(a), a.plans)) / (ms * 1e6);
+      // Per step: a denoiser forward, a critic forward and an input-only backward (≈ one more
+      // forward: no weight gradients); then one ranking forward of the critic.
+      out["gflops"] = (20 * DitForwardFlops(Dit(a), a.plans) * 3 + DitForwardFlops(Dit(a), a.plans)) / (ms * 1e6);
     } else {
       core::Config env_config;
       const eval::EvalRun run = eval::RunEpisodes("risky-pointmass", env_config, model, 100, 0);

@@ -8,6 +8,7 @@
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/config.h"
 #include "rsd/core/error.h"
+#include "rsd/core/text.h"
 #include "rsd/envs/env.h"
 
 namespace rsd::cli {
@@ -22,25 +23,6 @@ struct ReplayArgs {
   std::vector<std::string> sets;
 };
 
-std::vector<double> ParseNumbers(const std::string& line, const std::string& where) {
-  std::vector<double> values;
-  std::stringstream in(line);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    size_t used = 0;
-    double v = 0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    RSD_CHECK(used > 0 && item.find_first_not_of(" \t\r", used) == std::string::npos,
-              "{}: '{}' is not a number", where, item);
-    values.push_back(v);
-  }
-  return values;
-}
-
 void RunReplay(const ReplayArgs& args) {
   core::Config config;
   config.Override(args.sets);
@@ -48,7 +30,7 @@ void RunReplay(const ReplayArgs& args) {
   config.CheckAllUsed();
   const envs::EnvSpec spec = env->spec();
   env->Reset(args.seed);
-  if (!args.init.empty()) env->SetState(ParseNumbers(args.init, "--init"));  // after Reset: keeps its seed
+  if (!args.init.empty()) env->SetState(core::ParseNumbers(args.init, "--init"));  // after Reset: keeps its seed
   std::istringstream lines(core::ReadFile(args.actions));
   std::string line;
   std::string csv = "step";
@@ -61,7 +43,7 @@ void RunReplay(const ReplayArgs& args) {
       continue;  // blank lines, comments and a header row
     }
     const std::vector<double> action =
-        ParseNumbers(line, fmt::format("{} line {}", args.actions, line_number));
+        core::ParseNumbers(line, fmt::format("{} line {}", args.actions, line_number));
     RSD_CHECK(static_cast<int>(action.size()) == spec.act_dim,
               "{} line {}: {} values, but {} takes {} actions per step", args.actions, line_number,
               action.size(), spec.name, spec.act_dim);

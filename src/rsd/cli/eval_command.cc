@@ -15,6 +15,7 @@
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/config.h"
 #include "rsd/core/rng.h"
+#include "rsd/core/text.h"
 #include "rsd/envs/point_mass.h"
 #include "rsd/eval/metrics.h"
 #include "rsd/eval/plots.h"
@@ -42,14 +43,6 @@ struct EvalArgs {
   int threads = 1;
 };
 
-std::vector<std::string> SplitRisks(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) out.push_back(item);
-  return out;
-}
-
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
                       const std::vector<eval::EvalRun>& runs) {
   std::string csv = "seed,episode,return,length,violations,penalties,terminated\n";
@@ -74,7 +67,7 @@ void RunEval(const EvalArgs& args) {
   envs::MakeEnv(args.env, env_config);
   env_config.CheckAllUsed();
 
-  std::vector<std::string> risks = SplitRisks(args.risks);
+  std::vector<std::string> risks = core::SplitList(args.risks);
   for (const auto& r : risks) {
     if (r != "none") risk::ParseRisk(r);  // reject bad specs before any work
   }

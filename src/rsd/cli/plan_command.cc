@@ -12,6 +12,7 @@
 #include "rsd/cli/run_dir.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
+#include "rsd/core/text.h"
 #include "rsd/nn/runtime.h"
 #include "rsd/risk/return_metrics.h"
 
@@ -35,21 +36,10 @@ struct PlanArgs {
 };
 
 std::vector<float> ParseState(const std::string& text, int expected) {
-  std::vector<float> values;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      values.push_back(std::stof(item, &used));
-      RSD_CHECK(used == item.size(), "--state: '{}' is not a number", item);
-    } catch (const std::invalid_argument&) {
-      RSD_FAIL("--state: '{}' is not a number", item);
-    }
-  }
+  const std::vector<double> values = core::ParseNumbers(text, "--state");
   RSD_CHECK(static_cast<int>(values.size()) == expected,
             "--state has {} values but the model's observations have {}", values.size(), expected);
-  return values;
+  return std::vector<float>(values.begin(), values.end());
 }
 
 void RunPlan(const PlanArgs& args) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "rsd/core/error.h"
+#include "rsd/core/text.h"
 
 namespace fs = std::filesystem;
 
@@ -28,10 +29,7 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
 
 std::vector<int64_t> ParseSeedList(const std::string& text) {
   std::vector<int64_t> seeds;
-  size_t start = 0;
-  while (start <= text.size()) {
-    const size_t comma = text.find(',', start);
-    const std::string item = text.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+  for (const std::string& item : core::SplitList(text)) {
     size_t used = 0;
     int64_t value = -1;
     try {
@@ -42,8 +40,6 @@ std::vector<int64_t> ParseSeedList(const std::string& text) {
     RSD_CHECK(used == item.size() && !item.empty() && value >= 0,
               "--seeds '{}': '{}' is not a non-negative integer (write e.g. 0,1,2,3,4)", text, item);
     seeds.push_back(value);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
   }
   return seeds;
 }
