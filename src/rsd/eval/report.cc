@@ -65,6 +65,15 @@ fs::path WriteRunReport(const fs::path& run) {
                         Cell(a.at("cvar_0.1"), 2), Cell(a.at("violations"), 2), Cell(a.at("penalties"), 2),
                         Cell(a.at("success"), 2), e.at("cost").at("ms_per_decision").get<double>());
     }
+    if (fs::exists(run / "dataset.json")) {
+      // The behaviour data's own episodes, for comparison (violations and penalties per episode).
+      const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
+      const double episodes = std::max<double>(1.0, d.at("episodes").get<double>());
+      md += fmt::format("| behaviour data ({} episodes) | | {:.2f} | {:.2f} | {:.2f} | {:.2f} | {:.2f} | | |\n",
+                        d.at("episodes").get<int64_t>(), d.at("return_mean").get<double>(),
+                        d.at("return_median").get<double>(), d.at("return_cvar_0.1").get<double>(),
+                        d.at("violations").get<double>() / episodes, d.at("penalties").get<double>() / episodes);
+    }
     if (first.at("env") == "risky-pointmass") {
       md += "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
     }
