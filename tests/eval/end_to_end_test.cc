@@ -38,7 +38,15 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   const std::string report = core::ReadFile(dir / "run/report.md");
   EXPECT_NE(report.find("| `cvar:0.1` |"), std::string::npos);
   EXPECT_NE(report.find("## Commands"), std::string::npos);
+  // Replay: two actions from a given start state, one CSV row per step.
+  core::WriteFileAtomic(dir / "actions.csv", "dx,dy\n0.1,0.0\n0.5,-0.05\n");
+  ASSERT_EQ(RunRsd(rsd + " env replay --env risky-pointmass --seed 3 --init 0.5,0.5 --actions " + d +
+                   "/actions.csv --out " + d + "/replay.csv"), 0);
+  const std::string replay = core::ReadFile(dir / "replay.csv");
+  EXPECT_NE(replay.find("0,0.6,0.5,0.1,0.1,"), std::string::npos) << replay;  // x 0.5 → 0.6
+  EXPECT_NE(replay.find("1,0.7,0.45,0.1,0.1,"), std::string::npos) << replay;  // 0.5 clipped to 0.1
   // Bad input is a one-line error and a non-zero exit.
+  EXPECT_NE(RunRsd(rsd + " env replay --env risky-pointmass --actions " + d + "/plans.csv"), 0);
   EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:7"), 0);
   EXPECT_NE(RunRsd(rsd + " data info " + d + "/missing.h5"), 0);
 }
