@@ -31,7 +31,6 @@ void RunCollect(const CollectArgs& args) {
   agents::CollectStats stats;
   data::OfflineDataset dataset = agents::CollectReplayBuffer(args.env, config, options, &stats);
   dataset.metadata["collect_config"] = config.ResolvedToml();
-  dataset.metadata["collect_seconds"] = fmt::format("{:.1f}", stats.seconds);
   data::SaveD4rl(dataset, args.out);
   std::cout << data::FormatSummary(data::Summarize(dataset), args.out);
   const size_t n = stats.episode_returns.size();
