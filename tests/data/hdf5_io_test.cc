@@ -73,6 +73,14 @@ TEST(D4rlIo, RoundTripIsBitExact) {
   EXPECT_EQ(r.metadata, d.metadata);
 }
 
+// The same dataset gives the same bytes (no timestamps in the file), so a seed reproduces a file.
+TEST(D4rlIo, SavingTwiceGivesIdenticalFiles) {
+  testing::TempDir dir;
+  SaveD4rl(Example(), dir / "a.h5");
+  SaveD4rl(Example(), dir / "b.h5");
+  EXPECT_EQ(core::ReadFile(dir / "a.h5"), core::ReadFile(dir / "b.h5"));
+}
+
 TEST(D4rlIo, SaveIsAtomicOnInvalidData) {
   testing::TempDir dir;
   SaveD4rl(Example(), dir / "d.h5");

@@ -26,6 +26,14 @@ std::string ClassName(H5T_class_t c) {
   }
 }
 
+// Object-creation properties without modification times, so the same data always gives the same
+// bytes on disk (HDF5 records a timestamp in every object header by default).
+Hid UntimedCreationProperties(hid_t property_class) {
+  Hid properties(H5Pcreate(property_class), H5Pclose);
+  H5Pset_obj_track_times(properties.get(), false);
+  return properties;
+}
+
 }  // namespace
 
 Hid& Hid::operator=(Hid&& other) noexcept {
@@ -192,15 +200,16 @@ std::string Hdf5File::ReadString(const std::string& key) const {
 
 void Hdf5File::CreateGroup(const std::string& key) {
   if (HasLink(key)) return;
-  Hid g(H5Gcreate2(file_.get(), key.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  const Hid properties = UntimedCreationProperties(H5P_GROUP_CREATE);
+  Hid g(H5Gcreate2(file_.get(), key.c_str(), H5P_DEFAULT, properties.get(), H5P_DEFAULT), H5Gclose);
   RSD_CHECK(g.valid(), "{}: cannot create group '{}'", name_, key);
 }
 
 void Hdf5File::WriteFloats(const std::string& key, const std::vector<float>& values,
                            const std::vector<hsize_t>& dims) {
   Hid space(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr), H5Sclose);
-  Hid d(H5Dcreate2(file_.get(), key.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                   H5P_DEFAULT),
+  Hid d(H5Dcreate2(file_.get(), key.c_str(), H5T_IEEE_F32LE, space.get(), H5P_DEFAULT,
+                   UntimedCreationProperties(H5P_DATASET_CREATE).get(), H5P_DEFAULT),
         H5Dclose);
   RSD_CHECK(d.valid(), "{}: cannot create dataset '{}'", name_, key);
   RSD_CHECK(H5Dwrite(d.get(), H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0,
@@ -215,8 +224,8 @@ void Hdf5File::WriteFlags(const std::string& key, const std::vector<uint8_t>& va
   H5Tenum_insert(type.get(), "TRUE", &yes);
   const hsize_t dims[1] = {values.size()};
   Hid space(H5Screate_simple(1, dims, nullptr), H5Sclose);
-  Hid d(H5Dcreate2(file_.get(), key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                   H5P_DEFAULT),
+  Hid d(H5Dcreate2(file_.get(), key.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                   UntimedCreationProperties(H5P_DATASET_CREATE).get(), H5P_DEFAULT),
         H5Dclose);
   RSD_CHECK(d.valid(), "{}: cannot create dataset '{}'", name_, key);
   RSD_CHECK(H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) >= 0,
@@ -228,8 +237,8 @@ void Hdf5File::WriteString(const std::string& key, const std::string& value) {
   H5Tset_size(type.get(), H5T_VARIABLE);
   H5Tset_cset(type.get(), H5T_CSET_UTF8);
   Hid space(H5Screate(H5S_SCALAR), H5Sclose);
-  Hid d(H5Dcreate2(file_.get(), key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT,
-                   H5P_DEFAULT),
+  Hid d(H5Dcreate2(file_.get(), key.c_str(), type.get(), space.get(), H5P_DEFAULT,
+                   UntimedCreationProperties(H5P_DATASET_CREATE).get(), H5P_DEFAULT),
         H5Dclose);
   RSD_CHECK(d.valid(), "{}: cannot create dataset '{}'", name_, key);
   const char* text = value.c_str();
