@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/core/text.h"
 
 namespace rsd::risk {
 namespace {
@@ -140,15 +141,9 @@ RiskMeasure ParseRisk(std::string_view spec) {
 
 std::vector<RiskMeasure> ParseRiskList(std::string_view specs) {
   std::vector<RiskMeasure> out;
-  size_t start = 0;
-  while (start <= specs.size()) {
-    const size_t comma = specs.find(',', start);
-    const std::string_view item =
-        specs.substr(start, comma == std::string_view::npos ? specs.npos : comma - start);
+  for (const std::string& item : core::SplitList(specs)) {
     RSD_CHECK(!item.empty(), "risk list '{}' has an empty entry", specs);
     out.push_back(ParseRisk(item));
-    if (comma == std::string_view::npos) break;
-    start = comma + 1;
   }
   return out;
 }

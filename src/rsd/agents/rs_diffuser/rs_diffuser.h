@@ -82,7 +82,8 @@ class RsDiffuser : public Policy {
   at::Tensor Act(const at::Tensor& observations) override;
   const PlanCounts& counts() const { return counts_; }
 
-  // Unit-scale quantiles [B, N] of raw-unit plans at diffusion time t_min (for tests and `rsd plan`).
+  // The critic's unit-scale quantiles [B, N] for normalized clean plans [B, H+1, D], evaluated at
+  // diffusion time t_min (used to rank candidates, by `rsd plan` and by tests).
   at::Tensor CriticQuantiles(const at::Tensor& normalized_plans);
 
   // Modules, for optimizers and checkpoints.

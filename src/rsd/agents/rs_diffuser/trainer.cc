@@ -113,12 +113,11 @@ void TruncateLog(const fs::path& path, int64_t step) {
   core::WriteFileAtomic(path, kept);
 }
 
-void CheckFinite(const at::Tensor& loss, const char* name, int64_t step) {
-  const double v = loss.item<double>();
-  RSD_CHECK(std::isfinite(v),
+void CheckFinite(double value, const char* name, int64_t step) {
+  RSD_CHECK(std::isfinite(value),
             "training step {}: the {} loss is {}; nothing was saved for this step. Lower train.lr, "
             "check the dataset for extreme values, or resume from the last checkpoint",
-            step, name, v);
+            step, name, value);
 }
 
 }  // namespace
@@ -184,9 +183,12 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     const data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
     const Losses losses = model->ComputeLosses(batch, state.generator);
     const int64_t step = state.step + 1;
-    CheckFinite(losses.planner, "planner", step);
-    CheckFinite(losses.critic, "critic", step);
-    CheckFinite(losses.invdyn, "inverse-dynamics", step);
+    const double planner_loss = losses.planner.item<double>();
+    const double critic_loss = losses.critic.item<double>();
+    const double invdyn_loss = losses.invdyn.item<double>();
+    CheckFinite(planner_loss, "planner", step);
+    CheckFinite(critic_loss, "critic", step);
+    CheckFinite(invdyn_loss, "inverse-dynamics", step);
     state.planner_opt->zero_grad();
     state.critic_opt->zero_grad();
     state.invdyn_opt->zero_grad();
@@ -202,9 +204,9 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     model->UpdateEma(to.ema_decay, step);
     state.step = step;
 
-    sum_p += losses.planner.item<double>();
-    sum_c += losses.critic.item<double>();
-    sum_i += losses.invdyn.item<double>();
+    sum_p += planner_loss;
+    sum_c += critic_loss;
+    sum_i += invdyn_loss;
     ++window;
     if (step % to.log_every == 0 || step == to.steps) {
       const auto now = std::chrono::steady_clock::now();
