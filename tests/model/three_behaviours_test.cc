@@ -76,8 +76,7 @@ TEST_F(ThreeBehaviours, CriticKnowsEachBranchsTail) {
     std::vector<int64_t> rows;
     for (int e = branch; e < 400; e += 2) rows.push_back(static_cast<int64_t>(e) * testing::kBranchLength);
     const at::Tensor unit = model_->CriticQuantiles(sampler.Gather(rows).plan).mean(0, true);
-    const auto& scale = model_->shape().return_scale;
-    const at::Tensor raw = (unit + 1) * 0.5 * (scale.max - scale.min) + scale.min;
+    const at::Tensor raw = model_->shape().return_scale.FromUnit(unit);
     const double mean = risk::ParseRisk("mean").Apply(raw).item<double>();
     const double cvar = risk::ParseRisk("cvar:0.1").Apply(raw).item<double>();
     if (branch == 0) {

@@ -62,12 +62,7 @@ void Normalizer::NormalizeInPlace(std::vector<float>& values) const {
 }
 
 at::Tensor Normalizer::ToTensor() const {
-  at::Tensor t = torch::empty({2, dim()}, torch::kFloat32);
-  for (int d = 0; d < dim(); ++d) {
-    t[0][d] = mean_[d];
-    t[1][d] = std_[d];
-  }
-  return t;
+  return torch::stack({torch::tensor(mean_, torch::kFloat32), torch::tensor(std_, torch::kFloat32)});
 }
 
 Normalizer Normalizer::FromTensor(const at::Tensor& t) {

@@ -1,5 +1,7 @@
 #include "rsd/data/returns.h"
 
+#include <torch/torch.h>
+
 #include <algorithm>
 
 #include "rsd/core/error.h"
@@ -27,6 +29,16 @@ double ReturnScale::ToUnit(double r) const {
 
 double ReturnScale::FromUnit(double u) const {
   if (max <= min) return min;
+  return (u + 1.0) * 0.5 * (max - min) + min;
+}
+
+at::Tensor ReturnScale::ToUnit(const at::Tensor& r) const {
+  if (max <= min) return r * 0.0;
+  return (r - min) / (max - min) * 2.0 - 1.0;
+}
+
+at::Tensor ReturnScale::FromUnit(const at::Tensor& u) const {
+  if (max <= min) return u * 0.0 + min;
   return (u + 1.0) * 0.5 * (max - min) + min;
 }
 

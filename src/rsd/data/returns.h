@@ -9,6 +9,8 @@
 //   std::vector<double> rtg = rsd::data::DiscountedReturnsToGo(dataset, 0.99);  // [S]
 #pragma once
 
+#include <ATen/core/Tensor.h>
+
 #include <vector>
 
 #include "rsd/data/offline_dataset.h"
@@ -24,6 +26,9 @@ struct ReturnScale {
   // (R − min) / (max − min) · 2 − 1; a degenerate range (max == min) maps everything to 0.
   double ToUnit(double r) const;
   double FromUnit(double u) const;
+  // Elementwise tensor forms of the same maps (critic targets, predicted quantiles).
+  at::Tensor ToUnit(const at::Tensor& r) const;
+  at::Tensor FromUnit(const at::Tensor& u) const;
   static ReturnScale Fit(const std::vector<double>& returns);
 };
 

@@ -32,20 +32,20 @@ WindowSampler::WindowSampler(const OfflineDataset& dataset, int horizon,
   for (const Episode& e : dataset.Episodes()) {
     for (int64_t t = e.begin; t < e.end; ++t) {
       episode_end_[t] = e.end;
-      float* next = normalized_next_.data() + t * obs_dim_;
+      // s_{t+1}: the next row within the episode, else (last transition) next_observations if stored.
+      const float* next = nullptr;
       if (t + 1 < e.end) {
-        std::memcpy(next, normalized_obs_.data() + (t + 1) * obs_dim_, obs_dim_ * sizeof(float));
-        has_next_[t] = 1;
+        next = dataset.Observation(t + 1);
       } else if (dataset.has_next_observations()) {
-        // The episode's last transition: its successor is stored only in next_observations.
-        std::memcpy(next, dataset.NextObservation(t), obs_dim_ * sizeof(float));
-        for (int d = 0; d < obs_dim_; ++d) {
-          next[d] = (next[d] - normalizer.mean()[d]) / normalizer.std()[d];
-        }
+        next = dataset.NextObservation(t);
+      }
+      if (next != nullptr) {
+        std::memcpy(normalized_next_.data() + t * obs_dim_, next, obs_dim_ * sizeof(float));
         has_next_[t] = 1;
       }
     }
   }
+  normalizer.NormalizeInPlace(normalized_next_);
 }
 
 PlanBatch WindowSampler::Sample(int batch_size) {

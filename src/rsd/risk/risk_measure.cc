@@ -108,11 +108,11 @@ at::Tensor RiskMeasure::Apply(const at::Tensor& quantiles) const {
   RSD_CHECK(quantiles.dim() >= 1 && quantiles.size(-1) > 0,
             "risk measure {} needs quantiles [..., N], got shape {}", ToString(),
             fmt::format("[{}]", fmt::join(quantiles.sizes(), ", ")));
-  const int n = static_cast<int>(quantiles.size(-1));
-  const std::vector<double> w = Weights(n);
-  const at::Tensor weights =
-      torch::tensor(w, torch::dtype(torch::kFloat64)).to(quantiles.options());  // [N]
-  return quantiles.matmul(weights);
+  const int64_t n = quantiles.size(-1);
+  if (!cached_weights_.defined() || cached_weights_.size(0) != n) {
+    cached_weights_ = torch::tensor(Weights(static_cast<int>(n)), torch::kFloat64);  // [N]
+  }
+  return quantiles.matmul(cached_weights_.to(quantiles.options()));
 }
 
 RiskMeasure ParseRisk(std::string_view spec) {

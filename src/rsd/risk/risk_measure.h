@@ -46,6 +46,8 @@ class RiskMeasure {
  private:
   RiskKind kind_;
   double parameter_;
+  // Weights(N) as a float64 tensor for the last N used; guidance calls Apply at every step.
+  mutable at::Tensor cached_weights_;
 };
 
 // Parses "cvar:0.1", "upper:0.1", "var:0.05", "mean", "wang:-0.75". Anything else is an rsd::Error

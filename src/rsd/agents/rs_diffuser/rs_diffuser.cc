@@ -70,9 +70,7 @@ Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& ge
   losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
 
   // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
-  const auto& scale = shape_.return_scale;
-  const double span = scale.max > scale.min ? scale.max - scale.min : 1.0;
-  const at::Tensor target = (batch.returns - scale.min) / span * 2.0 - 1.0;
+  const at::Tensor target = shape_.return_scale.ToUnit(batch.returns);
   losses.critic = critic::QuantileHuberLoss(critic_->forward(noised.x_t.detach(), noised.t), target,
                                             options_.kappa);
 
@@ -143,9 +141,7 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
 
   PlanResult result;
   result.plans = shape_.normalizer.Unnormalize(plans);
-  const auto& scale = shape_.return_scale;
-  const double span = scale.max > scale.min ? scale.max - scale.min : 0.0;
-  result.quantiles = (quantiles + 1.0) * 0.5 * span + scale.min;  // raw return units
+  result.quantiles = shape_.return_scale.FromUnit(quantiles);  // raw return units
   result.rho = rank_measure_.Apply(result.quantiles);
   result.actions = RawActions(unit_actions).clamp(shape_.act_low, shape_.act_high);
   counts_.decisions += b;
