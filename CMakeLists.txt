@@ -1,4 +1,4 @@
-cmake_minimum_required(VERSION 3.18)
+cmake_minimum_required(VERSION 3.21)
 project(rsd VERSION 0.1.0 LANGUAGES C CXX)
 
 # RS-Diffuser toolkit: one library per folder under src/rsd/, one executable `rsd`.

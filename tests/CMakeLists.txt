@@ -7,6 +7,12 @@ function(rsd_add_test_binary name label)
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# Environments and core threading: no LibTorch, so this binary builds in seconds.
+add_executable(rsd_env_tests envs/mujoco_env_test.cc core/thread_pool_test.cc)
+target_link_libraries(rsd_env_tests PRIVATE rsd::envs GTest::gtest_main GTest::gmock rsd_warnings)
+target_include_directories(rsd_env_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+gtest_discover_tests(rsd_env_tests PROPERTIES LABELS fast DISCOVERY_TIMEOUT 60)
+
 add_library(rsd_test_support INTERFACE)
 target_link_libraries(rsd_test_support INTERFACE rsd::core rsd::risk rsd::data)
 target_include_directories(rsd_test_support INTERFACE ${PROJECT_SOURCE_DIR}/tests)

@@ -7,34 +7,12 @@
 #include <string>
 
 #include "rsd/core/error.h"
+#include "temp_dir.h"
 #include "rsd/core/rng.h"
 #include "rsd/data/offline_dataset.h"
 
 namespace rsd::testing {
 
-// A fresh directory under the system temp dir, removed when the test ends.
-class TempDir {
- public:
-  TempDir() {
-    // Outside a test body (e.g. in SetUpTestSuite) there is no current test: use the suite's name.
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const auto* suite = ::testing::UnitTest::GetInstance()->current_test_suite();
-    path_ = std::filesystem::temp_directory_path() /
-            fmt::format("rsd-test-{}-{}-{}", suite != nullptr ? suite->name() : "suite",
-                        info != nullptr ? info->name() : "shared", ::getpid());
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // A dataset of `episodes` episodes with random lengths in [1, max_len]; each one ends in a
 // terminal or a timeout at random. Observations encode (episode, step) so tests can check

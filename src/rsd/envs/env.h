@@ -24,6 +24,7 @@ struct EnvSpec {
   double act_low = -1.0;
   double act_high = 1.0;
   int max_steps = 0;  // time limit: reaching it truncates (not terminates) the episode
+  bool parallel_step = false;  // a step costs enough (physics) that VectorEnv spreads copies over threads
 };
 
 struct StepResult {
@@ -33,6 +34,7 @@ struct StepResult {
   bool truncated = false;   // the time limit
   bool risky = false;       // the risky condition held this step (a violation)
   bool penalized = false;   // the random penalty fired this step
+  bool diverged = false;    // the simulator failed (bad qpos/qvel/qacc); the episode is truncated
 };
 
 class Env {

@@ -1,14 +1,26 @@
 // The environment registry: one entry per benchmark name.
 #include "rsd/core/error.h"
 #include "rsd/envs/env.h"
+#include "rsd/envs/mujoco/ant_obstacle.h"
+#include "rsd/envs/mujoco/risky_locomotion.h"
 #include "rsd/envs/point_mass.h"
 
 namespace rsd::envs {
 
-std::vector<std::string> EnvNames() { return {"risky-pointmass"}; }
+std::vector<std::string> EnvNames() {
+  return {"risky-pointmass", "risky-ant", "risky-halfcheetah", "risky-hopper", "risky-walker2d"};
+}
 
 std::unique_ptr<Env> MakeEnv(std::string_view name, core::Config& config) {
   if (name == "risky-pointmass") return std::make_unique<RiskyPointMass>(ReadPointMassOptions(config));
+  if (name == "risky-ant") return std::make_unique<RiskyAnt>(ReadAntObstacleOptions(config));
+  const std::pair<std::string_view, LocomotionRobot> robots[] = {
+      {"risky-halfcheetah", LocomotionRobot::kHalfCheetah},
+      {"risky-hopper", LocomotionRobot::kHopper},
+      {"risky-walker2d", LocomotionRobot::kWalker2d}};
+  for (const auto& [robot_name, robot] : robots) {
+    if (name == robot_name) return std::make_unique<RiskyLocomotion>(robot, ReadLocomotionOptions(robot, config));
+  }
   RSD_FAIL("unknown environment '{}'; registered: {}", name, fmt::join(EnvNames(), ", "));
 }
 
