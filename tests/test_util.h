@@ -9,6 +9,8 @@
 #include "rsd/core/error.h"
 #include "temp_dir.h"
 #include "rsd/core/rng.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/data/hdf5_file.h"
 #include "rsd/data/offline_dataset.h"
 
 namespace rsd::testing {
@@ -50,5 +52,37 @@ inline data::OfflineDataset RandomEpisodes(uint64_t seed, int episodes, int max_
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();    \
     }                                                                                    \
   } while (false)
+
+// Writes a two-episode Minari dataset: episode_0 with 3 steps ending in a termination, episode_1
+// with 2 steps ending in a truncation. obs[t] = (10·e + t, −t).
+inline void WriteMinari(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir / "data");
+  data::Hdf5File f = data::Hdf5File::Create(dir / "data" / "main_data.hdf5", "main_data.hdf5");
+  const int lengths[2] = {3, 2};
+  // Written in reverse order on purpose: the reader must order episodes by number.
+  for (int e = 1; e >= 0; --e) {
+    const std::string g = "episode_" + std::to_string(e);
+    f.CreateGroup(g);
+    const int n = lengths[e];
+    std::vector<float> obs, act, rew;
+    for (int t = 0; t <= n; ++t) {
+      obs.push_back(static_cast<float>(10 * e + t));
+      obs.push_back(static_cast<float>(-t));
+    }
+    for (int t = 0; t < n; ++t) {
+      act.push_back(0.5F);
+      rew.push_back(static_cast<float>(t));
+    }
+    std::vector<uint8_t> term(n, 0), trunc(n, 0);
+    (e == 0 ? term : trunc)[n - 1] = 1;
+    f.WriteFloats(g + "/observations", obs, {static_cast<hsize_t>(n + 1), 2});
+    f.WriteFloats(g + "/actions", act, {static_cast<hsize_t>(n), 1});
+    f.WriteFloats(g + "/rewards", rew, {static_cast<hsize_t>(n)});
+    f.WriteFlags(g + "/terminations", term);
+    f.WriteFlags(g + "/truncations", trunc);
+  }
+  core::WriteFileAtomic(dir / "data" / "metadata.json",
+                        R"({"dataset_id": "pointmaze/test-v0", "total_steps": 5})");
+}
 
 }  // namespace rsd::testing

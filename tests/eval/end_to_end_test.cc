@@ -4,12 +4,20 @@
 #include <nlohmann/json.hpp>
 
 #include "rsd/core/atomic_file.h"
+#include "rsd/data/dataset_io.h"
 #include "test_util.h"
 
 namespace rsd {
 namespace {
 
 int RunRsd(const std::string& command) { return std::system((command + " > /dev/null 2>&1").c_str()); }
+
+// Runs a command and returns its exit status, with stdout and stderr in `output`.
+int RunRsdCapturing(const std::string& command, const std::filesystem::path& log, std::string& output) {
+  const int status = std::system((command + " > " + log.string() + " 2>&1").c_str());
+  output = core::ReadFile(log);
+  return status;
+}
 
 TEST(EndToEnd, CollectTrainPlanEvalReport) {
   testing::TempDir dir;
@@ -49,6 +57,67 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(RunRsd(rsd + " env replay --env risky-pointmass --actions " + d + "/plans.csv"), 0);
   EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:7"), 0);
   EXPECT_NE(RunRsd(rsd + " data info " + d + "/missing.h5"), 0);
+}
+
+// The MuJoCo path: D4RL-quality collection with a freshly trained behaviour SAC, re-collection
+// from the saved policies without training, O-RAAC relabelling and Minari import, replay from a
+// qpos/qvel start state, and the shipped models found by an installed copy of the binary.
+TEST(EndToEnd, MujocoCollectImportReplay) {
+  testing::TempDir dir;
+  const std::string rsd = RSD_BINARY;
+  const std::string d = dir.path().string();
+  const std::string tiny = " --set collect.total_steps=600 --set collect.random_steps=300 --set collect.eval_every=200"
+                           " --set collect.eval_episodes=1 --set collect.dataset_size=300 --set sac.hidden=32"
+                           " --set sac.batch=32 --set env.max_steps=50";
+  ASSERT_EQ(RunRsd(rsd + " collect --env risky-hopper --quality medium --train-behavior --out " + d + "/medium.h5" + tiny), 0);
+  for (const char* f : {"medium.h5", "behavior/risky-hopper/medium.pt", "behavior/risky-hopper/medium.json",
+                        "behavior/risky-hopper/expert.pt"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  }
+  // From the saved policies: expert without training; mixed re-runs SAC up to medium and checks it.
+  const std::string shipped = "RSD_DATA_DIR=" + d + " ";
+  ASSERT_EQ(RunRsd(shipped + rsd + " collect --env risky-hopper --quality expert --out " + d + "/expert.h5" + tiny), 0);
+  ASSERT_EQ(RunRsd(shipped + rsd + " collect --env risky-hopper --quality mixed --out " + d + "/mixed.h5" + tiny), 0);
+  std::string output;
+  EXPECT_NE(RunRsdCapturing(shipped + rsd + " collect --env risky-hopper --quality mixed --out " + d + "/bad.h5" +
+                                tiny + " --set sac.lr=1e-3", dir / "log.txt", output), 0);
+  EXPECT_NE(output.find("did not reproduce the shipped medium policy"), std::string::npos) << output;
+  EXPECT_NE(RunRsdCapturing(rsd + " collect --env risky-walker2d --quality expert --out " + d + "/w.h5",
+                            dir / "log.txt", output), 0);
+  EXPECT_NE(output.find("--train-behavior"), std::string::npos) << output;
+  const data::OfflineDataset expert = data::LoadD4rl(dir / "expert.h5");
+  EXPECT_EQ(expert.size(), 300);
+  EXPECT_EQ(expert.metadata.at("quality"), "expert");
+  EXPECT_TRUE(expert.metadata.count("behavior_return_mean"));
+  EXPECT_LE(data::LoadD4rl(dir / "mixed.h5").size(), 600);
+
+  // Imports: relabel a D4RL-layout file, convert a Minari folder.
+  ASSERT_EQ(RunRsd(rsd + " data import d4rl " + d + "/expert.h5 --relabel hopper --out " + d + "/relabelled.h5"), 0);
+  EXPECT_TRUE(data::LoadD4rl(dir / "relabelled.h5").metadata.count("relabel"));
+  testing::WriteMinari(dir / "minari");
+  ASSERT_EQ(RunRsd(rsd + " data import minari " + d + "/minari --out " + d + "/from_minari.h5"), 0);
+  EXPECT_EQ(data::LoadD4rl(dir / "from_minari.h5").size(), 5);
+
+  // Replay from a full state (qpos 6 + qvel 6); the first row's height is near the given 1.3.
+  core::WriteFileAtomic(dir / "a.csv", "0,0,0\n0.5,0.5,0.5\n");
+  ASSERT_EQ(RunRsd(rsd + " env replay --env risky-hopper --init 0,1.3,0,0,0,0,0,0,0,0,0,0 --actions " + d +
+                   "/a.csv --out " + d + "/replay.csv"), 0);
+  const std::string replay = core::ReadFile(dir / "replay.csv");
+  EXPECT_EQ(std::count(replay.begin(), replay.end(), '\n'), 3) << replay;
+  EXPECT_NE(replay.find("\n0,1.29"), std::string::npos) << replay;
+
+  // A malformed --model-xml: MuJoCo's message and the file's name, non-zero exit.
+  core::WriteFileAtomic(dir / "broken.xml", "<mujoco><worldbody><body>\n</mujoco>\n");
+  EXPECT_NE(RunRsdCapturing(rsd + " env replay --env risky-hopper --model-xml " + d + "/broken.xml --actions " + d +
+                                "/a.csv", dir / "log.txt", output), 0);
+  EXPECT_NE(output.find(d + "/broken.xml"), std::string::npos) << output;
+  EXPECT_NE(output.find("XML"), std::string::npos) << output;
+
+  // An installed copy, run from elsewhere, still has its robots (they are embedded).
+  std::filesystem::create_directories(dir / "prefix/bin");
+  std::filesystem::copy_file(rsd, dir / "prefix/bin/rsd");
+  core::WriteFileAtomic(dir / "ant.csv", "30,30,-30,-30,30,30,-30,-30\n");
+  EXPECT_EQ(RunRsd("cd / && " + d + "/prefix/bin/rsd env replay --env risky-ant --actions " + d + "/ant.csv"), 0);
 }
 
 }  // namespace

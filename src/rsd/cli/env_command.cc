@@ -20,12 +20,14 @@ struct ReplayArgs {
   std::string actions;
   std::string init;
   std::string out;
+  std::string model_xml;
   std::vector<std::string> sets;
 };
 
 void RunReplay(const ReplayArgs& args) {
   core::Config config;
   config.Override(args.sets);
+  if (!args.model_xml.empty()) config.Override("env.model_xml=" + args.model_xml);
   std::unique_ptr<envs::Env> env = envs::MakeEnv(args.env, config);
   config.CheckAllUsed();
   const envs::EnvSpec spec = env->spec();
@@ -72,7 +74,9 @@ void RegisterEnvCommands(CLI::App& app, CommandRegistry& commands) {
   replay->add_option("--env", args->env, "environment name (e.g. risky-pointmass)")->required();
   replay->add_option("--seed", args->seed, "reset seed (start state and penalty draws)")->default_val(0);
   replay->add_option("--actions", args->actions, "CSV file: one action per line")->required();
-  replay->add_option("--init", args->init, "start state instead of the seeded reset (e.g. 0.5,0.2)");
+  replay->add_option("--init", args->init,
+                     "start state instead of the seeded reset: x,y for PointMass; qpos then qvel for MuJoCo robots");
+  replay->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   replay->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   replay->add_option("--out", args->out, "write the rows to this CSV (default: stdout)");
   commands.Add(replay, [args] { RunReplay(*args); });

@@ -40,6 +40,7 @@ struct EvalArgs {
   int steps = 0;       // 0: the preset's
   bool no_reference = false;
   std::vector<std::string> sets;
+  std::string model_xml;
   int threads = 1;
 };
 
@@ -64,6 +65,7 @@ void RunEval(const EvalArgs& args) {
   const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
   core::Config env_config;
   env_config.Override(args.sets);
+  if (!args.model_xml.empty()) env_config.Override("env.model_xml=" + args.model_xml);
   envs::MakeEnv(args.env, env_config);
   env_config.CheckAllUsed();
 
@@ -168,6 +170,7 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)");
   cmd->add_option("--steps", args->steps, "sampling steps (default: preset)");
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
+  cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
   cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
   commands.Add(cmd, [args, cmd] {

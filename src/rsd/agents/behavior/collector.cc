@@ -18,6 +18,8 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   o.total_steps = c.GetInt("collect.total_steps", o.total_steps);
   o.seed = static_cast<uint64_t>(c.GetInt("collect.seed", static_cast<int64_t>(o.seed)));
   o.threads = static_cast<int>(c.GetInt("collect.threads", o.threads));
+  o.eval_every = c.GetInt("collect.eval_every", o.eval_every);
+  o.eval_episodes = static_cast<int>(c.GetInt("collect.eval_episodes", o.eval_episodes));
   o.sac.hidden = c.GetInt("sac.hidden", o.sac.hidden);
   o.sac.lr = c.GetDouble("sac.lr", o.sac.lr);
   o.sac.gamma = c.GetDouble("sac.gamma", o.sac.gamma);
@@ -30,11 +32,39 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   return o;
 }
 
+void AppendTransition(data::OfflineDataset& d, const std::vector<double>& obs, const std::vector<double>& action,
+                      const envs::StepResult& r, bool cut) {
+  for (double v : obs) d.observations.push_back(static_cast<float>(v));
+  for (double v : action) d.actions.push_back(static_cast<float>(v));
+  for (double v : r.obs) d.next_observations.push_back(static_cast<float>(v));
+  d.rewards.push_back(static_cast<float>(r.reward));
+  d.terminals.push_back(r.terminated ? 1 : 0);
+  d.timeouts.push_back(r.truncated || (cut && !r.terminated) ? 1 : 0);
+  d.infos["risky"].push_back(r.risky ? 1.0F : 0.0F);
+  d.infos["penalized"].push_back(r.penalized ? 1.0F : 0.0F);
+}
+
+double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed) {
+  double total = 0;
+  for (int e = 0; e < episodes; ++e) {
+    std::vector<double> obs = env.Reset(core::DeriveSeed(seed, "eval-episode", e));
+    while (true) {
+      const envs::StepResult r = env.Step(sac.Act(obs, true));
+      total += r.reward;
+      if (r.terminated || r.truncated) break;
+      obs = r.obs;
+    }
+  }
+  return total / episodes;
+}
+
 data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Config& env_config,
                                          const CollectOptions& options, CollectStats* stats) {
   nn::ConfigureRuntime(options.threads);
   const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<envs::Env> env = envs::MakeEnv(env_name, env_config);
+  std::unique_ptr<envs::Env> eval_env = options.eval_every > 0 ? envs::MakeEnv(env_name, env_config) : nullptr;
+  std::vector<PolicySnapshot> snapshots;
   const envs::EnvSpec spec = env->spec();
   Sac sac(spec.obs_dim, spec.act_dim, spec.act_low, spec.act_high, options.sac,
           core::DeriveSeed(options.seed, "sac"));
@@ -47,8 +77,6 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
   data::OfflineDataset d;
   d.obs_dim = spec.obs_dim;
   d.act_dim = spec.act_dim;
-  std::vector<float>& risky = d.infos["risky"];
-  std::vector<float>& penalized = d.infos["penalized"];
 
   int64_t episode = 0;
   std::vector<double> obs = env->Reset(core::DeriveSeed(options.seed, "episode", episode));
@@ -64,16 +92,7 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
     }
     const envs::StepResult r = env->Step(action);
     buffer.Add(obs, action, r.reward, r.obs, r.terminated);
-    // The dataset row: what was observed, done and received; a cut at the budget's end is a timeout.
-    const bool last = step + 1 == options.total_steps;
-    for (double v : obs) d.observations.push_back(static_cast<float>(v));
-    for (double v : action) d.actions.push_back(static_cast<float>(v));
-    for (double v : r.obs) d.next_observations.push_back(static_cast<float>(v));
-    d.rewards.push_back(static_cast<float>(r.reward));
-    d.terminals.push_back(r.terminated ? 1 : 0);
-    d.timeouts.push_back(r.truncated || (last && !r.terminated) ? 1 : 0);
-    risky.push_back(r.risky ? 1.0F : 0.0F);
-    penalized.push_back(r.penalized ? 1.0F : 0.0F);
+    AppendTransition(d, obs, action, r, step + 1 == options.total_steps);
     episode_return += r.reward;
 
     if (step >= options.random_steps) sac.Update(buffer.Sample(options.sac.batch, batch_rng));
@@ -83,6 +102,16 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
       obs = env->Reset(core::DeriveSeed(options.seed, "episode", ++episode));
     } else {
       obs = r.obs;
+    }
+    if (options.eval_every > 0 && (step + 1) % options.eval_every == 0) {
+      PolicySnapshot snap;
+      snap.step = step + 1;
+      snap.eval_return = EvaluatePolicy(sac, *eval_env, options.eval_episodes,
+                                        core::DeriveSeed(options.seed, "eval", snapshots.size()));
+      snap.actor = sac.SaveActor();
+      spdlog::info("step {}: deterministic policy returns {:.1f} (mean of {} episodes)", snap.step,
+                   snap.eval_return, options.eval_episodes);
+      snapshots.push_back(std::move(snap));
     }
     if (step % 100 == 0) {
       progress.Update(step + 1, returns.empty() ? "" : fmt::format("last return {:.2f}", returns.back()));
@@ -102,6 +131,7 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
   d.metadata["rsd_version"] = RSD_VERSION_STRING;
   if (stats != nullptr) {
     stats->episode_returns = returns;
+    stats->snapshots = std::move(snapshots);
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return d;

@@ -13,6 +13,7 @@
 #include "rsd/agents/behavior/sac.h"
 #include "rsd/core/config.h"
 #include "rsd/data/offline_dataset.h"
+#include "rsd/envs/env.h"
 
 namespace rsd::agents {
 
@@ -21,15 +22,34 @@ struct CollectOptions {
   int64_t total_steps = 11000;  // CODAC: 1,000 random steps + 100 epochs × 100 steps
   uint64_t seed = 0;
   int threads = 1;
+  // Every eval_every steps (0: never) the deterministic policy plays eval_episodes episodes and a
+  // snapshot of its actor is kept: the medium and expert behaviour policies are chosen from these.
+  int64_t eval_every = 0;
+  int eval_episodes = 5;
   SacOptions sac;
 };
 
 CollectOptions ReadCollectOptions(core::Config& config);
 
+struct PolicySnapshot {
+  int64_t step = 0;          // environment steps taken when the snapshot was made
+  double eval_return = 0;    // mean return of its deterministic evaluation episodes
+  std::string actor;         // Sac::SaveActor() archive
+};
+
 struct CollectStats {
   std::vector<double> episode_returns;  // every episode of the run, in order
+  std::vector<PolicySnapshot> snapshots;
   double seconds = 0;
 };
+
+// Appends one dataset row: what was observed, done and received; `cut` (the budget ends here)
+// marks a still-running episode as a timeout.
+void AppendTransition(data::OfflineDataset& dataset, const std::vector<double>& obs,
+                      const std::vector<double>& action, const envs::StepResult& result, bool cut);
+
+// Mean return of `episodes` deterministic episodes of `sac` (seeds derived from `seed`).
+double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed);
 
 data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Config& env_config,
                                          const CollectOptions& options, CollectStats* stats = nullptr);

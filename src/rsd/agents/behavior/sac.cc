@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "rsd/core/error.h"
 #include "rsd/nn/ema.h"
@@ -98,6 +99,22 @@ Sac::~Sac() = default;
 Sac::Sac(Sac&&) noexcept = default;
 
 double Sac::alpha() const { return nets_->log_alpha.exp().item<double>(); }
+
+std::string Sac::SaveActor() const {
+  std::ostringstream out;
+  torch::save(nets_->actor, out);
+  return out.str();
+}
+
+void Sac::LoadActor(const std::string& archive) {
+  std::istringstream in(archive);
+  try {
+    torch::load(nets_->actor, in);
+  } catch (const c10::Error& e) {
+    RSD_FAIL("behaviour policy weights do not fit this actor ({}); was it trained for another "
+             "environment or sac.hidden?", e.what_without_backtrace());
+  }
+}
 
 at::Tensor Sac::ActBatch(const at::Tensor& obs, bool deterministic) {
   torch::NoGradGuard no_grad;

@@ -11,6 +11,7 @@
 #include <ATen/core/Tensor.h>
 
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "rsd/core/rng.h"
@@ -56,6 +57,10 @@ class Sac {
   at::Tensor ActBatch(const at::Tensor& obs, bool deterministic);
   SacLosses Update(const ReplayBuffer::Batch& batch);
   double alpha() const;
+
+  // The actor's weights as a LibTorch archive (the behaviour policy files rsd ships), and back.
+  std::string SaveActor() const;
+  void LoadActor(const std::string& archive);
 
  private:
   struct Nets;
