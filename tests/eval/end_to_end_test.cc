@@ -33,7 +33,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(RunRsd(rsd + " train --data " + d + "/pm.h5 --out " + d + "/run --seeds 0"), 0);
   ASSERT_EQ(RunRsd(rsd + " plan --run " + d + "/run --state 0.8,0.8,0.1,0.1 -n 4 --out " + d + "/plans.csv"), 0);
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:0.1,upper:0.1 --episodes 3"
-                " --steps 2"), 0);
+                " --steps 2 --execute 2"), 0);
   for (const char* f : {"run/config.toml", "run/dataset.json", "run/report.md", "run/commands.txt",
                         "run/seed_0/train_log.csv", "run/seed_1/checkpoints/latest", "run/eval/cvar_0.1.json",
                         "run/eval/none.json", "run/eval/upper_0.1_episodes.csv", "plans.csv"}) {
@@ -41,6 +41,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   }
   const nlohmann::json e = nlohmann::json::parse(core::ReadFile(dir / "run/eval/cvar_0.1.json"));
   EXPECT_EQ(e.at("per_seed").size(), 2U);
+  EXPECT_EQ(e.at("execute").get<int>(), 2);
   EXPECT_EQ(e.at("aggregate").at("seeds").get<int>(), 2);
   EXPECT_TRUE(e.at("aggregate").at("cvar_0.1").at("mean").is_number());
   const std::string report = core::ReadFile(dir / "run/report.md");

@@ -80,6 +80,30 @@ TEST(RsDiffuserTraining, SaveLoadRoundTripGivesIdenticalPlans) {
   EXPECT_TRUE(torch::equal(ra.plans.select(1, 0), obs));  // frame 0 is the given state
 }
 
+// execute = K: the K actions decode consecutive planned transitions, the first equals Act's
+// action, and the plan itself does not depend on K (same seed, same sampler draws).
+TEST(RsDiffuserPlanning, ActionChunkDecodesConsecutivePlannedStates) {
+  testing::TempDir dir;
+  TrainRsDiffuser(testing::BranchDataset(2, 20), testing::SmallOptions(4), dir / "run", false);
+  RsDiffuser a = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  RsDiffuser b = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  PlanOptions p;
+  p.sampler.guide_scale = 1.0;
+  a.SetPlanOptions(p);
+  p.execute = 3;
+  b.SetPlanOptions(p);
+  a.SetInferenceSeed(9);
+  b.SetInferenceSeed(9);
+  const at::Tensor obs = torch::zeros({2, 2});
+  const PlanResult one = a.Plan(obs), three = b.Plan(obs);
+  EXPECT_TRUE(torch::equal(one.plans, three.plans));
+  ASSERT_EQ(three.action_chunk.sizes(), (std::vector<int64_t>{2, 3, 1}));
+  EXPECT_TRUE(torch::equal(one.actions, three.action_chunk.select(1, 0)));
+  EXPECT_TRUE(torch::equal(one.action_chunk.select(1, 0), one.actions));
+  p.execute = b.options().horizon + 1;
+  RSD_EXPECT_ERROR(b.SetPlanOptions(p), "plan.execute");
+}
+
 TEST(RsDiffuserErrors, DatasetDimensionsMustMatchCheckpoint) {
   testing::TempDir dir;
   TrainRsDiffuser(testing::BranchDataset(1, 10), testing::SmallOptions(2), dir / "run", false);

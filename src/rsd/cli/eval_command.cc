@@ -37,6 +37,7 @@ struct EvalArgs {
   int episodes = 100;
   uint64_t eval_seed = 1000;
   int candidates = 0;  // 0: the preset's
+  int execute = 0;     // 0: the preset's
   int steps = 0;       // 0: the preset's
   bool no_reference = false;
   std::vector<std::string> sets;
@@ -89,6 +90,7 @@ void RunEval(const EvalArgs& args) {
     if (args.scale_given) options.sampler.guide_scale = args.scale;
     if (args.candidates > 0) options.candidates = args.candidates;
     if (args.steps > 0) options.sampler.steps = args.steps;
+    if (args.execute > 0) options.execute = args.execute;
     if (risk_spec == "none") options.sampler.guide_scale = 0.0;
     std::vector<eval::EvalRun> runs;
     std::vector<eval::EpisodeMetrics> metrics;
@@ -123,6 +125,7 @@ void RunEval(const EvalArgs& args) {
         {"scale", options.sampler.guide_scale},
         {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
         {"candidates", options.candidates},
+        {"execute", options.execute},
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
         {"per_seed", per_seed},
@@ -169,6 +172,7 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--eval-seed", args->eval_seed, "seed of the evaluation episodes")->default_val(1000);
   cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)");
   cmd->add_option("--steps", args->steps, "sampling steps (default: preset)");
+  cmd->add_option("--execute", args->execute, "planned actions executed per plan before replanning (default: preset)");
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <deque>
 
 #include "rsd/core/error.h"
 #include "rsd/core/log.h"
@@ -28,30 +29,44 @@ EvalRun RunEpisodes(const std::string& env_name, core::Config& env_config, agent
   }
   double act_seconds = 0;
   core::ProgressLine progress("eval", spec.max_steps);
+  // Actions still to run per episode (a policy may hand out K at a time, ActChunk); an episode
+  // asks for new ones when its queue is empty, and all such episodes are planned in one batch.
+  std::vector<std::deque<std::vector<double>>> pending(episodes);
   for (int t = 0; t < spec.max_steps && !envs.all_done(); ++t) {
-    // Gather the live episodes into one batch.
-    std::vector<int> live;
+    std::vector<int> live, replan;
     for (int i = 0; i < episodes; ++i) {
-      if (!envs.done(i)) live.push_back(i);
+      if (envs.done(i)) continue;
+      live.push_back(i);
+      if (pending[i].empty()) replan.push_back(i);
     }
-    at::Tensor batch = torch::empty({static_cast<int64_t>(live.size()), spec.obs_dim}, torch::kFloat32);
-    for (size_t k = 0; k < live.size(); ++k) {
-      for (int d = 0; d < spec.obs_dim; ++d) batch[k][d] = static_cast<float>(obs[live[k]][d]);
+    if (!replan.empty()) {
+      at::Tensor batch = torch::empty({static_cast<int64_t>(replan.size()), spec.obs_dim}, torch::kFloat32);
+      float* b = batch.data_ptr<float>();
+      for (size_t k = 0; k < replan.size(); ++k) {
+        for (int d = 0; d < spec.obs_dim; ++d) b[k * spec.obs_dim + d] = static_cast<float>(obs[replan[k]][d]);
+      }
+      const auto act_start = std::chrono::steady_clock::now();
+      const at::Tensor chunk = policy.ActChunk(batch).to(torch::kFloat64).contiguous();
+      act_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - act_start).count();
+      RSD_CHECK(chunk.dim() == 3 && chunk.size(0) == static_cast<int64_t>(replan.size()) && chunk.size(1) >= 1 &&
+                    chunk.size(2) == spec.act_dim,
+                "policy returned actions [{}], expected [{}, K, {}]", fmt::join(chunk.sizes(), ", "), replan.size(),
+                spec.act_dim);
+      ++run.policy_calls;
+      run.decisions += static_cast<int64_t>(replan.size());
+      const int64_t steps = chunk.size(1);
+      const double* a = chunk.data_ptr<double>();
+      for (size_t k = 0; k < replan.size(); ++k) {
+        for (int64_t j = 0; j < steps; ++j) {
+          const double* row = a + (k * steps + j) * spec.act_dim;
+          pending[replan[k]].emplace_back(row, row + spec.act_dim);
+        }
+      }
     }
-    const auto act_start = std::chrono::steady_clock::now();
-    const at::Tensor actions = policy.Act(batch).to(torch::kFloat64).contiguous();
-    act_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - act_start).count();
-    RSD_CHECK(actions.dim() == 2 && actions.size(0) == static_cast<int64_t>(live.size()) &&
-                  actions.size(1) == spec.act_dim,
-              "policy returned actions [{}], expected [{}, {}]", fmt::join(actions.sizes(), ", "),
-              live.size(), spec.act_dim);
-    ++run.policy_calls;
-    run.decisions += static_cast<int64_t>(live.size());
-
     std::vector<std::vector<double>> all_actions(episodes, std::vector<double>(spec.act_dim, 0.0));
-    const double* a = actions.data_ptr<double>();
-    for (size_t k = 0; k < live.size(); ++k) {
-      all_actions[live[k]].assign(a + k * spec.act_dim, a + (k + 1) * spec.act_dim);
+    for (int i : live) {
+      all_actions[i] = std::move(pending[i].front());
+      pending[i].pop_front();
     }
     const std::vector<envs::StepResult> results = envs.Step(all_actions);
     for (int i : live) {

@@ -26,8 +26,8 @@ struct EpisodeRecord {
 struct EvalRun {
   std::vector<EpisodeRecord> episodes;
   double seconds = 0;
-  int64_t policy_calls = 0;    // batched Act calls
-  int64_t decisions = 0;       // per-episode decisions (sum of live episodes over calls)
+  int64_t policy_calls = 0;    // batched ActChunk calls
+  int64_t decisions = 0;       // per-episode plans (sum of the episodes planned for over calls)
   double ms_per_decision = 0;  // wall time of Act per decision
 };
 

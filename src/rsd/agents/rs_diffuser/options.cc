@@ -47,6 +47,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   p.sampler.clip_x0 = c.GetDouble("plan.clip_x0", p.sampler.clip_x0);
   p.risk = c.GetString("plan.risk", p.risk);
   p.candidates = static_cast<int>(c.GetInt("plan.candidates", p.candidates));
+  p.execute = static_cast<int>(c.GetInt("plan.execute", p.execute));
 
   RSD_CHECK(m.horizon >= 1, "model.horizon must be at least 1, got {}", m.horizon);
   RSD_CHECK(t.steps >= 1 && t.batch >= 1, "train.steps and train.batch must be positive");

@@ -51,6 +51,7 @@ struct PlanOptions {
   diffusion::SamplerOptions sampler;  // ddim, 20 steps, guide_scale = w
   std::string risk = "cvar:0.1";      // or "none" for unguided sampling
   int candidates = 1;                 // plans per state, the best by ρ of the final plan is used
+  int execute = 1;                    // planned actions executed per plan (open loop) before replanning
 };
 
 struct RsDiffuserOptions {

@@ -86,6 +86,9 @@ void RsDiffuser::UpdateEma(double decay, int64_t step) {
 void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
   RSD_CHECK(options.candidates >= 1, "candidates per state must be at least 1, got {}",
             options.candidates);
+  RSD_CHECK(options.execute >= 1 && options.execute <= options_.horizon,
+            "plan.execute (actions run per plan) must lie in [1, horizon = {}], got {}", options_.horizon,
+            options.execute);
   plan_options_ = options;
   guide_.reset();
   if (options.risk != "none") {
@@ -136,14 +139,21 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
     plans = plans.index_select(0, best);
     quantiles = quantiles.index_select(0, best);
   }
-  const at::Tensor unit_actions =
-      invdyn_->Predict(plans.select(1, 0), plans.select(1, 1), inference_generator_);
+  // Actions for the first K planned transitions in one inverse-dynamics call: rows are
+  // (state i, state i + 1) pairs of every plan, i < K.
+  const int64_t k = plan_options_.execute;
+  const int64_t d = shape_.obs_dim;
+  const at::Tensor from = plans.slice(1, 0, k).reshape({b * k, d});
+  const at::Tensor to = plans.slice(1, 1, k + 1).reshape({b * k, d});
+  const at::Tensor unit_chunk = invdyn_->Predict(from, to, inference_generator_).view({b, k, shape_.act_dim});
+  const at::Tensor unit_actions = unit_chunk.select(1, 0);
 
   PlanResult result;
   result.plans = shape_.normalizer.Unnormalize(plans);
   result.quantiles = shape_.return_scale.FromUnit(quantiles);  // raw return units
   result.rho = rank_measure_.Apply(result.quantiles);
   result.actions = RawActions(unit_actions).clamp(shape_.act_low, shape_.act_high);
+  result.action_chunk = RawActions(unit_chunk).clamp(shape_.act_low, shape_.act_high);
   counts_.decisions += b;
   counts_.denoiser_calls += sampler_counts.denoiser_calls;
   counts_.guide_calls += sampler_counts.guide_calls;
@@ -151,6 +161,7 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
 }
 
 at::Tensor RsDiffuser::Act(const at::Tensor& observations) { return Plan(observations).actions; }
+at::Tensor RsDiffuser::ActChunk(const at::Tensor& observations) { return Plan(observations).action_chunk; }
 
 void RsDiffuser::SaveWeights(const std::filesystem::path& dir) const {
   core::WriteAtomic(dir, [this](const std::filesystem::path& temp) {

@@ -52,6 +52,7 @@ struct PlanResult {
   at::Tensor quantiles;  // [B, N] critic quantiles of the final plans, raw return units
   at::Tensor rho;        // [B] ρ_α of those quantiles (mean when unguided), raw units
   at::Tensor actions;    // [B, act_dim] raw units: f_ψ(s_t, ŝ_{t+1})
+  at::Tensor action_chunk;  // [B, K, act_dim] raw units: f_ψ(ŝ_{t+i}, ŝ_{t+i+1}), i < K = plan execute
 };
 
 struct PlanCounts {
@@ -80,6 +81,7 @@ class RsDiffuser : public Policy {
   void SetInferenceSeed(uint64_t seed);
   PlanResult Plan(const at::Tensor& observations);
   at::Tensor Act(const at::Tensor& observations) override;
+  at::Tensor ActChunk(const at::Tensor& observations) override;
   const PlanCounts& counts() const { return counts_; }
 
   // The critic's unit-scale quantiles [B, N] for normalized clean plans [B, H+1, D], evaluated at
