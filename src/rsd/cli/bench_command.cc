@@ -6,6 +6,8 @@
 //   --what plan    one guided decision: DDIM 20 steps, CVaR_0.1 gradient each step, --plans P → plan_ms
 //   --what eval    100 Risky PointMass episodes with batched planning           → decisions_per_s
 //   --what sgemm   the machine's single-precision matrix-product rate          → gflops
+//   --what env     --env NAME: environment steps per second, one copy and a VectorEnv of
+//                  --copies on --threads, next to MuJoCo's own mj_step rate     → env_steps_per_s
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -20,6 +22,8 @@
 #include "rsd/critic/risk_guide.h"
 #include "rsd/diffusion/plan_noising.h"
 #include "rsd/diffusion/sampler.h"
+#include "rsd/envs/mujoco/mujoco_env.h"
+#include "rsd/envs/vector_env.h"
 #include "rsd/eval/rollout.h"
 #include "rsd/nn/dit.h"
 #include "rsd/nn/runtime.h"
@@ -39,6 +43,8 @@ struct BenchArgs {
   int depth = 2;
   int heads = 8;
   int horizon = 32;
+  std::string env = "risky-hopper";
+  int copies = 16;
 };
 
 double MedianMs(int warmup, int repeats, const std::function<void()>& work) {
@@ -71,7 +77,70 @@ double DitForwardFlops(const nn::DitOptions& o, int64_t b) {
   return 2.0 * b * (o.depth * per_block + t * o.in_dim * d + time_embedding + t * d * o.in_dim + 2 * d * d);
 }
 
+// Steps per second of one environment copy, of a VectorEnv, and (MuJoCo robots) of bare mj_step
+// on the same model. Actions are uniform in the bounds; finished episodes are reset.
+nlohmann::json BenchEnv(const BenchArgs& a) {
+  nlohmann::json out = {{"what", "env"}, {"env", a.env}, {"copies", a.copies}, {"threads", a.threads}};
+  core::Config config;
+  std::unique_ptr<envs::Env> env = envs::MakeEnv(a.env, config);
+  const envs::EnvSpec spec = env->spec();
+  core::Rng rng(0);
+  auto random_action = [&] {
+    std::vector<double> act(spec.act_dim);
+    for (double& v : act) v = rng.Uniform(spec.act_low, spec.act_high);
+    return act;
+  };
+  const int single_steps = 2000;
+  uint64_t episode = 0;
+  env->Reset(episode);
+  const double single_ms = MedianMs(a.warmup, a.repeats, [&] {
+    for (int i = 0; i < single_steps; ++i) {
+      const envs::StepResult r = env->Step(random_action());
+      if (r.terminated || r.truncated) env->Reset(++episode);
+    }
+  });
+  out["env_steps_per_s"] = single_steps / (single_ms / 1000.0);
+
+  core::Config vector_config;
+  vector_config.Override(fmt::format("env.threads={}", a.threads));
+  envs::VectorEnv vec(a.env, vector_config, a.copies);
+  std::vector<std::vector<double>> actions(a.copies);
+  const int vector_steps = std::max(1, single_steps / a.copies);
+  vec.Reset(0);
+  uint64_t round = 0;
+  const double vector_ms = MedianMs(a.warmup, a.repeats, [&] {
+    for (int i = 0; i < vector_steps; ++i) {
+      for (auto& act : actions) act = random_action();
+      vec.Step(actions);
+      if (vec.all_done()) vec.Reset(++round);
+    }
+  });
+  out["vector_env_steps_per_s"] = vector_steps * a.copies / (vector_ms / 1000.0);
+  out["vector_threads"] = vec.threads();
+
+  if (auto* mj = dynamic_cast<envs::MujocoEnv*>(env.get())) {
+    const mjModel& m = mj->model();
+    mjData* d = mj_makeData(&m);
+    mj_resetData(&m, d);
+    const int physics_steps = single_steps * mj->frame_skip();
+    const double mj_ms = MedianMs(a.warmup, a.repeats, [&] {
+      for (int i = 0; i < physics_steps; ++i) {
+        for (int u = 0; u < m.nu; ++u) d->ctrl[u] = rng.Uniform(spec.act_low, spec.act_high);
+        mj_step(&m, d);
+        if (d->warning[mjWARN_BADQACC].number > 0) mj_resetData(&m, d);
+      }
+    });
+    mj_deleteData(d);
+    out["frame_skip"] = mj->frame_skip();
+    out["mj_step_per_s"] = physics_steps / (mj_ms / 1000.0);
+    // An env step is frame_skip mj_steps plus observation, reward and bookkeeping.
+    out["env_step_overhead"] = (single_ms / single_steps) / (mj_ms / physics_steps * mj->frame_skip()) - 1.0;
+  }
+  return out;
+}
+
 nlohmann::json RunBench(const BenchArgs& a) {
+  if (a.what == "env") return BenchEnv(a);
   nn::ConfigureRuntime(a.threads);
   torch::manual_seed(0);
   at::Generator gen = at::detail::createCPUGenerator(0);
@@ -150,7 +219,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
       out["note"] = "untrained weights: episode lengths, not the cost per call, differ from a trained model";
     }
   } else {
-    RSD_FAIL("--what '{}' is unknown; use train, critic, plan, eval or sgemm", a.what);
+    RSD_FAIL("--what '{}' is unknown; use train, critic, plan, eval, sgemm or env", a.what);
   }
   return out;
 }
@@ -160,7 +229,9 @@ nlohmann::json RunBench(const BenchArgs& a) {
 void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
   auto a = std::make_shared<BenchArgs>();
   CLI::App* cmd = app.add_subcommand("bench", "Time the hot paths on fixed shapes; prints one JSON line");
-  cmd->add_option("--what", a->what, "train, critic, plan, eval or sgemm")->default_val("plan");
+  cmd->add_option("--what", a->what, "train, critic, plan, eval, sgemm or env")->default_val("plan");
+  cmd->add_option("--env", a->env, "with --what env: the environment")->default_val("risky-hopper");
+  cmd->add_option("--copies", a->copies, "with --what env: VectorEnv copies")->default_val(16);
   cmd->add_option("--threads", a->threads, "intra-op threads")->default_val(1);
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);

@@ -14,6 +14,7 @@
 #include "rsd/core/error.h"
 #include "rsd/data/dataset_io.h"
 #include "rsd/data/dataset_summary.h"
+#include "rsd/data/relabel.h"
 #include "rsd/envs/env.h"
 #include "rsd/risk/return_metrics.h"
 
@@ -49,14 +50,24 @@ void RecordBehaviourReturns(data::OfflineDataset& d, const std::vector<double>& 
   d.metadata["behavior_return_cvar_0.1"] = fmt::format("{:.4f}", risk::EmpiricalCvar(returns, 0.1));
 }
 
-// The quality recipes. The SAC run (when needed) is trained on the env as configured; the rollout
-// env for cheetah expert data uses O-RAAC's expert threshold (10) unless env.risk_threshold is set.
+// The quality recipes. As D4RL's policies were, the behaviour SAC is trained on the plain task
+// (penalties off, unless collect.train_with_penalties); the penalties enter the data: live in the
+// medium/expert rollouts, and by O-RAAC's relabelling of the mixed replay buffer. Cheetah expert
+// data uses O-RAAC's expert threshold (10) unless env.risk_threshold is set.
 data::OfflineDataset CollectQuality(const CollectArgs& args, core::Config& config,
                                     const agents::CollectOptions& options) {
   const agents::DataQuality quality = agents::ParseQuality(args.quality);
+  const std::string robot = args.env.rfind("risky-", 0) == 0 ? args.env.substr(6) : args.env;
+  RSD_CHECK(robot == "halfcheetah" || robot == "hopper" || robot == "walker2d",
+            "--quality (D4RL's recipe) is for risky-halfcheetah, risky-hopper and risky-walker2d; {} uses "
+            "CODAC's replay-buffer recipe: leave --quality out",
+            args.env);
+  const bool train_with_penalties = config.GetBool("collect.train_with_penalties", false);
   const int64_t dataset_size = config.GetInt("collect.dataset_size", 100000);
   const double medium_fraction = config.GetDouble("collect.medium_fraction", 1.0 / 3.0);
   core::Config rollout_config = config;
+  core::Config train_config = config;
+  if (!train_with_penalties) train_config.Override("env.penalty_probability=0");
   if (quality == agents::DataQuality::kExpert && args.env == "risky-halfcheetah" && !config.Has("env.risk_threshold")) {
     rollout_config.Override("env.risk_threshold=10");
   }
@@ -78,7 +89,7 @@ data::OfflineDataset CollectQuality(const CollectArgs& args, core::Config& confi
     }
     RSD_CHECK(train.eval_every > 0, "--quality needs collect.eval_every > 0 to choose medium/expert snapshots");
     agents::CollectStats stats;
-    buffer = agents::CollectReplayBuffer(args.env, config, train, &stats);
+    buffer = agents::CollectReplayBuffer(args.env, train_config, train, &stats);
     PrintLearningCurve(stats);
     const agents::SnapshotChoice choice = agents::ChooseSnapshots(stats.snapshots, medium_fraction);
     const agents::PolicySnapshot& expert = stats.snapshots[choice.expert];
@@ -105,6 +116,7 @@ data::OfflineDataset CollectQuality(const CollectArgs& args, core::Config& confi
     }
     if (quality == agents::DataQuality::kMixed) {
       data::OfflineDataset mixed = agents::FirstRows(buffer, medium.step);
+      if (!train_with_penalties) mixed = data::RelabelOraac(mixed, robot, rollout_config, options.seed);
       mixed.metadata["behavior_policy"] = fmt::format(
           "sac replay buffer up to the medium snapshot (step {}, return {:.2f})", medium.step, medium.eval_return);
       return mixed;
