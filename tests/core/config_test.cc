@@ -71,3 +71,23 @@ TEST(Config, ResolvedConfigRoundTrips) {
 
 }  // namespace
 }  // namespace rsd::core
+
+namespace rsd::core {
+namespace {
+
+// Assignments replays a section onto another config with the same values and types.
+TEST(Config, AssignmentsReplayASection) {
+  Config a = Config::FromString("[env]\nmax_steps = 200\nrisk_threshold = 10.0\nmodel_xml = \"my ant.xml\"\n[train]\nsteps = 3\n");
+  const std::vector<std::string> env = a.Assignments("env");
+  ASSERT_EQ(env.size(), 3u);
+  Config b;
+  b.Override(env);
+  EXPECT_EQ(b.GetInt("env.max_steps", 0), 200);
+  EXPECT_DOUBLE_EQ(b.GetDouble("env.risk_threshold", 0), 10.0);
+  EXPECT_EQ(b.GetString("env.model_xml", ""), "my ant.xml");
+  EXPECT_FALSE(b.Has("train.steps"));
+  EXPECT_TRUE(a.Assignments("missing").empty());
+}
+
+}  // namespace
+}  // namespace rsd::core

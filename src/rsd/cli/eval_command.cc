@@ -58,13 +58,27 @@ void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
   core::WriteFileAtomic(path, csv);
 }
 
+std::vector<std::string> RecordedEnvSettings(const fs::path& run, const std::string& env) {
+  if (!fs::exists(run / "dataset.json")) return {};
+  const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
+  const nlohmann::json& meta = d.value("metadata", nlohmann::json::object());
+  if (meta.value("env", "") != env || !meta.contains("env_config")) return {};
+  const std::vector<std::string> settings =
+      core::Config::FromString(meta.at("env_config").get<std::string>(), "dataset env_config").Assignments("env");
+  if (!settings.empty()) spdlog::info("environment settings from the training data: {}", fmt::join(settings, " "));
+  return settings;
+}
+
 void RunEval(const EvalArgs& args) {
   nn::ConfigureRuntime(args.threads);
   const fs::path run(args.run);
   const std::vector<int64_t> seeds = TrainedSeeds(run);
   core::Config run_config = fs::exists(run / "config.toml") ? core::Config::FromFile(run / "config.toml") : core::Config();
   const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
+  // The environment as the training data saw it (the dataset's recorded env.* settings, e.g. the
+  // cheetah's expert penalty threshold), then the user's --set on top.
   core::Config env_config;
+  env_config.Override(RecordedEnvSettings(run, args.env));
   env_config.Override(args.sets);
   if (!args.model_xml.empty()) env_config.Override("env.model_xml=" + args.model_xml);
   envs::MakeEnv(args.env, env_config);

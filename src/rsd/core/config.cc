@@ -240,6 +240,20 @@ void Config::CheckAllUsed() const {
             state_->source, fmt::join(unknown, ", "));
 }
 
+std::vector<std::string> Config::Assignments(std::string_view section) const {
+  std::vector<std::string> out;
+  const toml::node* node = Find(state_->given, section);
+  if (node == nullptr || !node->is_table()) return out;
+  std::vector<std::string> keys;
+  CollectLeaves(*node->as_table(), std::string(section), keys);
+  for (const std::string& key : keys) {
+    std::ostringstream value;
+    Find(state_->given, key)->visit([&](const auto& v) { value << v; });
+    out.push_back(key + "=" + value.str());
+  }
+  return out;
+}
+
 std::string Config::ResolvedToml() const {
   std::ostringstream out;
   out << toml::toml_formatter(state_->resolved) << "\n";

@@ -50,6 +50,10 @@ class Config {
 
   bool Has(std::string_view key) const;
 
+  // Every key under `section` (e.g. "env") as "section.key=value" (value in TOML syntax), so one
+  // config's settings can be replayed onto another with Override.
+  std::vector<std::string> Assignments(std::string_view section) const;
+
   // Throws rsd::Error naming every key present in the file or overrides that no component read.
   void CheckAllUsed() const;
 
