@@ -13,6 +13,33 @@ namespace fs = std::filesystem;
 namespace rsd::eval {
 namespace {
 
+// The paper's RS-Diffuser row for a task (Tables 1-2; BENCHMARKS.md), empty when it has none.
+// Locomotion tables give CVaR_0.1 and mean only, per data quality.
+std::string PaperRow(const std::string& env, const std::string& quality) {
+  if (env == "risky-pointmass") return "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
+  if (env == "risky-ant") return "| paper RS-Diffuser | | −365.1 | −371.5 | −574.3 | 269.0 | | | |\n";
+  struct Row {
+    const char* env;
+    const char* quality;
+    double cvar, mean;
+  };
+  static const Row rows[] = {{"risky-halfcheetah", "medium", 292, 431}, {"risky-halfcheetah", "expert", 793, 1409},
+                             {"risky-halfcheetah", "mixed", 301, 539},  {"risky-walker2d", "medium", 1493, 1588},
+                             {"risky-walker2d", "expert", 1406, 2204},  {"risky-walker2d", "mixed", 531, 377},
+                             {"risky-hopper", "medium", 1590, 1732},    {"risky-hopper", "expert", 1475, 1623},
+                             {"risky-hopper", "mixed", 1702, 1609}};
+  for (const Row& r : rows) {
+    if (env == r.env && quality == r.quality) {
+      return fmt::format("| paper RS-Diffuser ({}, D4RL data) | | {} | | {} | | | | |\n", quality, r.mean, r.cvar);
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+namespace {
+
 std::string Cell(const nlohmann::json& spread, int digits) {
   return fmt::format("{:.{}f} ± {:.{}f}", spread.at("mean").get<double>(), digits,
                      spread.at("std").get<double>(), digits);
@@ -74,17 +101,21 @@ fs::path WriteRunReport(const fs::path& run) {
                         d.at("return_median").get<double>(), d.at("return_cvar_0.1").get<double>(),
                         d.at("violations").get<double>() / episodes, d.at("penalties").get<double>() / episodes);
     }
-    if (first.at("env") == "risky-pointmass") {
-      md += "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
+    std::string quality;
+    if (fs::exists(run / "dataset.json")) {
+      const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
+      quality = d.value("metadata", nlohmann::json::object()).value("quality", "");
     }
+    md += PaperRow(first.at("env").get<std::string>(), quality);
     md += "\nViolations: steps per episode inside the risky region. Penalties: random penalties fired per episode.\n";
     md += "CVaR_0.1: mean of the lowest 10 % of episode returns (at least one episode).\n\n";
     md += "## Pictures\n\n";
     for (const auto& e : evals) {
       const std::string stem = RiskFileStem(e.at("risk").get<std::string>());
-      if (fs::exists(run / "eval" / (stem + "_paths.png"))) {
-        md += fmt::format("`{}`: ![paths](eval/{}_paths.png) ![returns](eval/{}_returns.png)\n\n",
-                          e.at("risk").get<std::string>(), stem, stem);
+      const bool paths = fs::exists(run / "eval" / (stem + "_paths.png"));
+      if (paths || fs::exists(run / "eval" / (stem + "_returns.png"))) {
+        md += fmt::format("`{}`: {}![returns](eval/{}_returns.png)\n\n", e.at("risk").get<std::string>(),
+                          paths ? fmt::format("![paths](eval/{}_paths.png) ", stem) : "", stem);
       } else {
         md += fmt::format("`{}`: no pictures (gnuplot not installed; `scripts/setup-deps.sh` installs it)\n\n",
                           e.at("risk").get<std::string>());
