@@ -81,7 +81,7 @@ TEST(EndToEnd, MujocoCollectImportReplay) {
   ASSERT_EQ(RunRsd(shipped + rsd + " collect --env risky-hopper --quality mixed --out " + d + "/mixed.h5" + tiny), 0);
   std::string output;
   EXPECT_NE(RunRsdCapturing(shipped + rsd + " collect --env risky-hopper --quality mixed --out " + d + "/bad.h5" +
-                                tiny + " --set sac.lr=1e-3", dir / "log.txt", output), 0);
+                                tiny + " --set collect.seed=5", dir / "log.txt", output), 0);
   EXPECT_NE(output.find("did not reproduce the shipped medium policy"), std::string::npos) << output;
   EXPECT_NE(RunRsdCapturing(rsd + " collect --env risky-walker2d --quality expert --out " + d + "/w.h5",
                             dir / "log.txt", output), 0);
