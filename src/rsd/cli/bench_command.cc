@@ -108,14 +108,20 @@ nlohmann::json BenchEnv(const BenchArgs& a) {
   const int vector_steps = std::max(1, single_steps / a.copies);
   vec.Reset(0);
   uint64_t round = 0;
-  const double vector_ms = MedianMs(a.warmup, a.repeats, [&] {
+  int64_t stepped = 0;  // copies actually stepped (finished copies wait for the batch's reset)
+  std::vector<double> rates;
+  MedianMs(a.warmup, a.repeats, [&] {
+    stepped = 0;
+    const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < vector_steps; ++i) {
       for (auto& act : actions) act = random_action();
-      vec.Step(actions);
+      for (const envs::StepResult& r : vec.Step(actions)) stepped += r.obs.empty() ? 0 : 1;
       if (vec.all_done()) vec.Reset(++round);
     }
+    rates.push_back(stepped / std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
-  out["vector_env_steps_per_s"] = vector_steps * a.copies / (vector_ms / 1000.0);
+  std::sort(rates.begin() + a.warmup, rates.end());
+  out["vector_env_steps_per_s"] = rates[a.warmup + (rates.size() - a.warmup) / 2];
   out["vector_threads"] = vec.threads();
 
   if (auto* mj = dynamic_cast<envs::MujocoEnv*>(env.get())) {
@@ -133,7 +139,9 @@ nlohmann::json BenchEnv(const BenchArgs& a) {
     mj_deleteData(d);
     out["frame_skip"] = mj->frame_skip();
     out["mj_step_per_s"] = physics_steps / (mj_ms / 1000.0);
-    // An env step is frame_skip mj_steps plus observation, reward and bookkeeping.
+    // An env step is frame_skip mj_steps plus observation, reward and bookkeeping. The bare loop
+    // never resets, so a fallen robot (more contacts) can make it slower than the env: then this
+    // is negative.
     out["env_step_overhead"] = (single_ms / single_steps) / (mj_ms / physics_steps * mj->frame_skip()) - 1.0;
   }
   return out;
