@@ -83,8 +83,8 @@ TEST(EndToEnd, MujocoCollectImportReplay) {
   EXPECT_NE(RunRsdCapturing(shipped + rsd + " collect --env risky-hopper --quality mixed --out " + d + "/bad.h5" +
                                 tiny + " --set collect.seed=5", dir / "log.txt", output), 0);
   EXPECT_NE(output.find("did not reproduce the shipped medium policy"), std::string::npos) << output;
-  EXPECT_NE(RunRsdCapturing(rsd + " collect --env risky-walker2d --quality expert --out " + d + "/w.h5",
-                            dir / "log.txt", output), 0);
+  EXPECT_NE(RunRsdCapturing("RSD_DATA_DIR=" + d + "/nowhere " + rsd + " collect --env risky-walker2d --quality expert"
+                            " --out " + d + "/w.h5", dir / "log.txt", output), 0);
   EXPECT_NE(output.find("--train-behavior"), std::string::npos) << output;
   const data::OfflineDataset expert = data::LoadD4rl(dir / "expert.h5");
   EXPECT_EQ(expert.size(), 300);

@@ -95,12 +95,17 @@ BehaviorPolicy LoadBehaviorPolicy(const std::filesystem::path& pt_file) {
 }
 
 std::filesystem::path FindShippedBehavior(const std::string& env, const std::string& quality) {
+  // $RSD_DATA_DIR, when set, is the only place looked in: a user pointing at their own policies
+  // never silently gets the shipped ones.
   std::vector<std::filesystem::path> roots;
-  if (const char* dir = std::getenv("RSD_DATA_DIR")) roots.emplace_back(dir);
-  char exe[4096];
-  const ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
-  if (n > 0) roots.push_back(std::filesystem::path(std::string(exe, n)).parent_path().parent_path() / "share/rsd");
-  roots.emplace_back(RSD_SOURCE_DIR);
+  if (const char* dir = std::getenv("RSD_DATA_DIR"); dir != nullptr && *dir != '\0') {
+    roots.emplace_back(dir);
+  } else {
+    char exe[4096];
+    const ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+    if (n > 0) roots.push_back(std::filesystem::path(std::string(exe, n)).parent_path().parent_path() / "share/rsd");
+    roots.emplace_back(RSD_SOURCE_DIR);
+  }
   std::string searched;
   for (const auto& root : roots) {
     const std::filesystem::path file = root / "behavior" / env / (quality + ".pt");

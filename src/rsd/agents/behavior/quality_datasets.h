@@ -48,9 +48,9 @@ void SaveBehaviorPolicy(const std::filesystem::path& dir, const std::string& env
                         const PolicySnapshot& snapshot, const envs::EnvSpec& spec, int64_t hidden,
                         const std::string& command);
 BehaviorPolicy LoadBehaviorPolicy(const std::filesystem::path& pt_file);
-// The shipped policy file for (env, quality): looked up in $RSD_DATA_DIR/behavior, next to the
-// installed binary (../share/rsd/behavior) and in the source tree; an error naming the places
-// searched and `--train-behavior` when none has it.
+// The shipped policy file for (env, quality): looked up in $RSD_DATA_DIR/behavior if that is set
+// (and only there), else next to the installed binary (../share/rsd/behavior) and in the source
+// tree; an error naming the places searched and `--train-behavior` when none has it.
 std::filesystem::path FindShippedBehavior(const std::string& env, const std::string& quality);
 
 // `transitions` steps of `policy` (stochastic actions) in fresh episodes; the final, cut episode
