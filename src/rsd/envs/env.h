@@ -51,6 +51,9 @@ class Env {
   virtual std::vector<double> Position() const { return {}; }
 };
 
+// The checks every risky task's settings share: env.max_steps ≥ 1, env.penalty_probability in [0, 1].
+void CheckEpisodeSettings(int max_steps, double penalty_probability);
+
 // The registered environment names, e.g. {"risky-pointmass"}.
 std::vector<std::string> EnvNames();
 

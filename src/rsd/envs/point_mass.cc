@@ -20,9 +20,7 @@ PointMassOptions ReadPointMassOptions(core::Config& c) {
   o.max_action = c.GetDouble("env.max_action", o.max_action);
   o.goal_tolerance = c.GetDouble("env.goal_tolerance", o.goal_tolerance);
   o.max_steps = static_cast<int>(c.GetInt("env.max_steps", o.max_steps));
-  RSD_CHECK(o.penalty_probability >= 0 && o.penalty_probability <= 1,
-            "env.penalty_probability must lie in [0, 1], got {}", o.penalty_probability);
-  RSD_CHECK(o.max_steps >= 1, "env.max_steps must be at least 1, got {}", o.max_steps);
+  CheckEpisodeSettings(o.max_steps, o.penalty_probability);
   RSD_CHECK(o.max_action > 0, "env.max_action must be positive, got {}", o.max_action);
   return o;
 }

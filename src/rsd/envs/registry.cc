@@ -7,6 +7,12 @@
 
 namespace rsd::envs {
 
+void CheckEpisodeSettings(int max_steps, double penalty_probability) {
+  RSD_CHECK(max_steps >= 1, "env.max_steps must be at least 1, got {}", max_steps);
+  RSD_CHECK(penalty_probability >= 0 && penalty_probability <= 1,
+            "env.penalty_probability must lie in [0, 1], got {}", penalty_probability);
+}
+
 std::vector<std::string> EnvNames() {
   return {"risky-pointmass", "risky-ant", "risky-halfcheetah", "risky-hopper", "risky-walker2d"};
 }

@@ -49,9 +49,7 @@ AntObstacleOptions ReadAntObstacleOptions(core::Config& c) {
   o.spawn_size = c.GetDouble("env.spawn_size", o.spawn_size);
   o.max_steps = static_cast<int>(c.GetInt("env.max_steps", o.max_steps));
   o.model_xml = c.GetString("env.model_xml", "");
-  RSD_CHECK(o.max_steps >= 1, "env.max_steps must be at least 1, got {}", o.max_steps);
-  RSD_CHECK(o.penalty_probability >= 0 && o.penalty_probability <= 1,
-            "env.penalty_probability must lie in [0, 1], got {}", o.penalty_probability);
+  CheckEpisodeSettings(o.max_steps, o.penalty_probability);
   RSD_CHECK(o.spawn_size > 0, "env.spawn_size must be positive, got {}", o.spawn_size);
   return o;
 }

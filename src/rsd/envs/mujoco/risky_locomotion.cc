@@ -74,9 +74,7 @@ LocomotionOptions ReadLocomotionOptions(LocomotionRobot robot, core::Config& c) 
   o.penalty = c.GetDouble("env.penalty", f.penalty);
   o.penalty_probability = c.GetDouble("env.penalty_probability", f.penalty_probability);
   o.model_xml = c.GetString("env.model_xml", "");
-  RSD_CHECK(o.max_steps >= 1, "env.max_steps must be at least 1, got {}", o.max_steps);
-  RSD_CHECK(o.penalty_probability >= 0 && o.penalty_probability <= 1,
-            "env.penalty_probability must lie in [0, 1], got {}", o.penalty_probability);
+  CheckEpisodeSettings(o.max_steps, o.penalty_probability);
   RSD_CHECK(o.risk_threshold > 0, "env.risk_threshold must be positive, got {}", o.risk_threshold);
   return o;
 }
