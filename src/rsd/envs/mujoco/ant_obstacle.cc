@@ -91,14 +91,9 @@ StepResult RiskyAnt::Step(const std::vector<double>& action) {
   const double x0 = data().qpos[0], y0 = data().qpos[1];
   const bool ok = Simulate(a);
   ++steps_;
+  if (!ok) return DivergedStep(Observation());
   StepResult r;
   r.obs = Observation();
-  if (!ok) {
-    WarnDiverged();
-    r.truncated = true;
-    r.diverged = true;
-    return r;
-  }
   const double x = data().qpos[0], y = data().qpos[1];
   const double speed = std::hypot(x - x0, y - y0) / dt();
   const double distance = std::hypot(options_.goal_x - x, options_.goal_y - y);

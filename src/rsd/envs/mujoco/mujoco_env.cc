@@ -46,10 +46,15 @@ bool MujocoEnv::Simulate(const std::vector<double>& ctrl) {
   return true;
 }
 
-void MujocoEnv::WarnDiverged() const {
+StepResult MujocoEnv::DivergedStep(std::vector<double> obs) const {
   spdlog::warn("{}: the simulation diverged at step {} (MuJoCo reported a bad qpos/qvel/qacc); the "
                "episode ends here",
                spec_.name, steps_);
+  StepResult r;
+  r.obs = std::move(obs);
+  r.truncated = true;
+  r.diverged = true;
+  return r;
 }
 
 void MujocoEnv::SetQposQvel(const std::vector<double>& qpos, const std::vector<double>& qvel) {

@@ -46,8 +46,9 @@ class MujocoEnv : public Env {
   std::vector<double> Qvel() const;
   // The model's reference pose (qpos0), the centre of every reset distribution.
   std::vector<double> InitialQpos() const;
-  // Logs that the episode ended because the simulation diverged.
-  void WarnDiverged() const;
+  // The step result when Simulate() failed: logs a warning and ends the episode as diverged and
+  // truncated (not terminal: the simulator, not the robot, failed), with the current observation.
+  StepResult DivergedStep(std::vector<double> obs) const;
 
   EnvSpec spec_;
   core::Rng rng_{0};

@@ -132,14 +132,9 @@ StepResult RiskyLocomotion::Step(const std::vector<double>& action) {
   const double x_before = data().qpos[0];
   const bool ok = Simulate(a);
   ++steps_;
+  if (!ok) return DivergedStep(Observation());
   StepResult r;
   r.obs = Observation();
-  if (!ok) {
-    WarnDiverged();
-    r.truncated = true;  // not a true end: the simulator, not the robot, failed
-    r.diverged = true;
-    return r;
-  }
   const double forward_velocity = (data().qpos[0] - x_before) / dt();
   double ctrl_cost = 0;
   for (double v : a) ctrl_cost += f.ctrl_cost_weight * v * v;
