@@ -45,6 +45,10 @@ endfunction()
 
 add_subdirectory(src/rsd)
 
+if(RSD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 if(RSD_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

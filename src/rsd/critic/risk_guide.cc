@@ -3,12 +3,40 @@
 #include <torch/torch.h>
 
 namespace rsd::critic {
+namespace {
+
+// Turns off requires_grad on a module's parameters for a scope and restores it after, so autograd
+// records no weight-gradient edges at all for a pass that needs only the input gradient (the
+// backward prunes them anyway, but building them costs ~4% of a guided step: bench/kernels_bench
+// BM_GuideGradient).
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(torch::nn::Module& module) {
+    for (at::Tensor& p : module.parameters()) {
+      if (p.requires_grad()) {
+        p.requires_grad_(false);
+        frozen_.push_back(p);
+      }
+    }
+  }
+  ~FrozenParameters() {
+    for (at::Tensor& p : frozen_) p.requires_grad_(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  std::vector<at::Tensor> frozen_;
+};
+
+}  // namespace
 
 RiskGuide::RiskGuide(QuantileCritic critic, risk::RiskMeasure measure)
     : critic_(std::move(critic)), measure_(measure) {}
 
 at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& t) {
   torch::AutoGradMode enable_grad(true);  // sampling runs under NoGradGuard; guidance needs autograd
+  const FrozenParameters frozen(*critic_);
   const at::Tensor input = x.detach().requires_grad_(true);
   const at::Tensor rho = measure_.Apply(critic_->forward(input, t)).sum();
   at::Tensor grad = torch::autograd::grad({rho}, {input})[0];

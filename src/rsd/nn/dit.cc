@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/gelu.h"
 
 namespace rsd::nn {
 namespace {
@@ -44,7 +45,8 @@ at::Tensor SelfAttentionImpl::forward(const at::Tensor& x) {
   return proj_->forward(out);
 }
 
-DitBlockImpl::DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio) : d_model_(d_model) {
+DitBlockImpl::DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu)
+    : d_model_(d_model), fast_gelu_(fast_gelu) {
   attention_ = register_module("attention", SelfAttention(d_model, heads));
   fc1_ = register_module("fc1", torch::nn::Linear(d_model, mlp_ratio * d_model));
   fc2_ = register_module("fc2", torch::nn::Linear(mlp_ratio * d_model, d_model));
@@ -56,7 +58,8 @@ at::Tensor DitBlockImpl::forward(const at::Tensor& x, const at::Tensor& c) {
   const std::vector<at::Tensor> m = modulation_->forward(torch::silu(c)).chunk(6, -1);
   // m: shift_attn, scale_attn, gate_attn, shift_mlp, scale_mlp, gate_mlp, each [B, d]
   at::Tensor h = x + m[2].unsqueeze(1) * attention_->forward(Modulate(PlainLayerNorm(x), m[0], m[1]));
-  const at::Tensor mlp = fc2_->forward(torch::gelu(fc1_->forward(Modulate(PlainLayerNorm(h), m[3], m[4])), "tanh"));
+  const at::Tensor hidden = fc1_->forward(Modulate(PlainLayerNorm(h), m[3], m[4]));
+  const at::Tensor mlp = fc2_->forward(fast_gelu_ ? TanhGelu(hidden) : torch::gelu(hidden, "tanh"));
   return h + m[5].unsqueeze(1) * mlp;
 }
 
@@ -67,7 +70,7 @@ DitTrunkImpl::DitTrunkImpl(const DitOptions& options) : options_(options) {
       "positions", SinusoidalEmbedding(torch::arange(options.frames), options.d_model));
   for (int64_t i = 0; i < options.depth; ++i) {
     blocks_.push_back(register_module(fmt::format("block{}", i),
-                                      DitBlock(options.d_model, options.heads, options.mlp_ratio)));
+                                      DitBlock(options.d_model, options.heads, options.mlp_ratio, options.fast_gelu)));
   }
 }
 

@@ -27,6 +27,9 @@ struct DitOptions {
   int64_t depth = 2;
   int64_t heads = 8;
   int64_t mlp_ratio = 4;
+  // The MLP activation through rsd::nn::TanhGelu (the fast path) or torch::gelu(x, "tanh") (the
+  // plain one); the same function within float rounding. Tests compare the two.
+  bool fast_gelu = true;
 };
 
 // Multi-head self-attention over [B, T, d] with one fused QKV projection.
@@ -43,11 +46,12 @@ TORCH_MODULE(SelfAttention);
 
 class DitBlockImpl : public torch::nn::Module {
  public:
-  DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio);
+  DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu = true);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& c);  // x [B, T, d], c [B, d]
 
  private:
   int64_t d_model_;
+  bool fast_gelu_;
   SelfAttention attention_{nullptr};
   torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
   torch::nn::Linear modulation_{nullptr};  // c → 6d: shift/scale/gate for attention and MLP

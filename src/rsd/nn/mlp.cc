@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/gelu.h"
 
 namespace rsd::nn {
 
@@ -10,7 +11,7 @@ at::Tensor Activate(const at::Tensor& x, const std::string& name) {
   if (name == "mish") return torch::mish(x);
   if (name == "relu") return torch::relu(x);
   if (name == "silu") return torch::silu(x);
-  if (name == "gelu") return torch::gelu(x, "tanh");
+  if (name == "gelu") return TanhGelu(x);
   RSD_FAIL("unknown activation '{}'; use mish, relu, silu or gelu", name);
 }
 

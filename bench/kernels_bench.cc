@@ -1,0 +1,171 @@
+// Google Benchmark programs for the pieces of the hot paths (issue #6): where does a planner
+// update or a guided decision spend its time? `rsd bench` times the whole workloads on their fixed
+// shapes; this program times their parts on the same shapes (DiT d_model 256, 2 blocks, 8 heads,
+// 33 frames, mlp ratio 4), one intra-op thread unless --threads=N is given first.
+//
+//   build/bench/rsd_kernels_bench                          # everything
+//   build/bench/rsd_kernels_bench --benchmark_filter=Gelu  # one family
+//
+// Rows are named after the tensor sizes they touch; `items_per_second` counts FLOPs where a FLOP
+// count is meaningful (matrix products), so it reads as FLOP/s.
+#include <benchmark/benchmark.h>
+#include <torch/torch.h>
+
+#include <cstdlib>
+#include <cstring>
+
+#include "rsd/critic/quantile_critic.h"
+#include "rsd/critic/risk_guide.h"
+#include "rsd/nn/dit.h"
+#include "rsd/nn/gelu.h"
+#include "rsd/nn/runtime.h"
+#include "rsd/risk/risk_measure.h"
+
+namespace {
+
+constexpr int64_t kFrames = 33;
+constexpr int64_t kModel = 256;
+constexpr int64_t kHidden = 4 * kModel;
+
+rsd::nn::DitOptions BenchDit() {
+  rsd::nn::DitOptions o;
+  o.in_dim = 4;
+  o.frames = kFrames;
+  o.d_model = kModel;
+  return o;
+}
+
+// [rows, k] · [k, n]: the shapes of the DiT's linear layers for `plans` plans of 33 frames.
+void BM_Sgemm(benchmark::State& state) {
+  const int64_t m = state.range(0), k = state.range(1), n = state.range(2);
+  const at::Tensor a = torch::randn({m, k}), b = torch::randn({k, n});
+  for (auto _ : state) benchmark::DoNotOptimize(a.matmul(b));
+  state.SetItemsProcessed(state.iterations() * 2 * m * k * n);
+}
+BENCHMARK(BM_Sgemm)
+    ->Args({1024, 1024, 1024})           // the peak `rsd bench --what sgemm` reports
+    ->Args({kFrames, kModel, kHidden})   // fc1 for 1 plan
+    ->Args({50 * kFrames, kModel, kHidden})
+    ->Args({256 * kFrames, kModel, kHidden})
+    ->Unit(benchmark::kMillisecond);
+
+// The MLP activation: LibTorch's tanh-GELU, its erf-GELU (a different function, for scale) and
+// ours (rsd::nn::TanhGelu, the same function as LibTorch's tanh-GELU), forward and forward + backward.
+void BM_GeluTanh(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
+  for (auto _ : state) benchmark::DoNotOptimize(torch::gelu(x, "tanh"));
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_GeluTanh)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_GeluErf(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
+  for (auto _ : state) benchmark::DoNotOptimize(torch::gelu(x));
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_GeluErf)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_RsdTanhGelu(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
+  for (auto _ : state) benchmark::DoNotOptimize(rsd::nn::TanhGelu(x));
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_RsdTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_RsdTanhGeluBackward(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden}).requires_grad_(true);
+  const at::Tensor upstream = torch::randn_like(x);  // dense, as fc2's backward delivers it
+  for (auto _ : state) {
+    rsd::nn::TanhGelu(x).backward(upstream);
+    x.mutable_grad().reset();
+  }
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_RsdTanhGeluBackward)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_GeluTanhBackward(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden}).requires_grad_(true);
+  const at::Tensor upstream = torch::randn_like(x);  // dense, as fc2's backward delivers it
+  for (auto _ : state) {
+    torch::gelu(x, "tanh").backward(upstream);
+    x.mutable_grad().reset();
+  }
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_GeluTanhBackward)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+void BM_LayerNorm(benchmark::State& state) {
+  const at::Tensor x = torch::randn({state.range(0), kFrames, kModel});
+  for (auto _ : state) benchmark::DoNotOptimize(torch::layer_norm(x, {kModel}, {}, {}, 1e-6));
+  state.SetItemsProcessed(state.iterations() * x.numel());
+}
+BENCHMARK(BM_LayerNorm)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+// Self-attention with its projections, forward only.
+void BM_Attention(benchmark::State& state) {
+  torch::NoGradGuard no_grad;
+  rsd::nn::SelfAttention attention(kModel, 8);
+  const at::Tensor x = torch::randn({state.range(0), kFrames, kModel});
+  for (auto _ : state) benchmark::DoNotOptimize(attention->forward(x));
+  state.SetItemsProcessed(state.iterations() * 2 * state.range(0) *
+                          (kFrames * 4 * kModel * kModel + 2 * kFrames * kFrames * kModel));
+}
+BENCHMARK(BM_Attention)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+// One DiT block forward (attention + MLP + adaLN), no gradients.
+void BM_DitBlock(benchmark::State& state) {
+  torch::NoGradGuard no_grad;
+  rsd::nn::DitBlock block(kModel, 8, 4);
+  const at::Tensor x = torch::randn({state.range(0), kFrames, kModel});
+  const at::Tensor c = torch::randn({state.range(0), kModel});
+  for (auto _ : state) benchmark::DoNotOptimize(block->forward(x, c));
+  state.SetItemsProcessed(state.iterations() * 2 * state.range(0) *
+                          (kFrames * 12 * kModel * kModel + 2 * kFrames * kFrames * kModel));
+}
+BENCHMARK(BM_DitBlock)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+
+// The denoiser call of one DDIM step, no gradients.
+void BM_DenoiserForward(benchmark::State& state) {
+  torch::NoGradGuard no_grad;
+  rsd::nn::DitDenoiser denoiser(BenchDit());
+  const at::Tensor x = torch::randn({state.range(0), kFrames, 4});
+  const at::Tensor t = torch::full({state.range(0)}, 10.0, torch::kFloat32);
+  for (auto _ : state) benchmark::DoNotOptimize(denoiser->forward(x, t));
+}
+BENCHMARK(BM_DenoiserForward)->Arg(1)->Arg(50)->Unit(benchmark::kMillisecond);
+
+// The guidance call of one DDIM step: ∇_x CVaR_0.1 of the critic. With the critic's parameters
+// frozen (range(1) == 1) autograd records no weight-gradient edges at all; otherwise it prunes them
+// at backward time.
+void BM_GuideGradient(benchmark::State& state) {
+  rsd::critic::QuantileCriticOptions co;
+  co.trunk = BenchDit();
+  rsd::critic::QuantileCritic critic(co);
+  if (state.range(1) == 1) {
+    for (auto& p : critic->parameters()) p.requires_grad_(false);
+  }
+  rsd::critic::RiskGuide guide(critic, rsd::risk::ParseRisk("cvar:0.1"));
+  torch::NoGradGuard no_grad;  // as in sampling: the guide turns autograd on itself
+  const at::Tensor x = torch::randn({state.range(0), kFrames, 4});
+  const at::Tensor t = torch::full({state.range(0)}, 10.0, torch::kFloat32);
+  for (auto _ : state) benchmark::DoNotOptimize(guide.Gradient(x, t));
+}
+BENCHMARK(BM_GuideGradient)->Args({1, 0})->Args({1, 1})->Args({50, 0})->Args({50, 1})->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int threads = 1;
+  if (argc > 1 && std::strncmp(argv[1], "--threads=", 10) == 0) {
+    threads = std::atoi(argv[1] + 10);
+    for (int i = 1; i + 1 < argc; ++i) argv[i] = argv[i + 1];
+    --argc;
+  }
+  rsd::nn::ConfigureRuntime(threads);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::AddCustomContext("intra_op_threads", std::to_string(threads));
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
