@@ -51,48 +51,35 @@ BENCHMARK(BM_Sgemm)
 
 // The MLP activation: LibTorch's tanh-GELU, its erf-GELU (a different function, for scale) and
 // ours (rsd::nn::TanhGelu, the same function as LibTorch's tanh-GELU), forward and forward + backward.
-void BM_GeluTanh(benchmark::State& state) {
+// One activation over the fc1 output of range(0) plans, forward only.
+template <class Activation>
+void BM_GeluForward(benchmark::State& state, Activation activation) {
   const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
-  for (auto _ : state) benchmark::DoNotOptimize(torch::gelu(x, "tanh"));
+  for (auto _ : state) benchmark::DoNotOptimize(activation(x));
   state.SetItemsProcessed(state.iterations() * x.numel());
 }
-BENCHMARK(BM_GeluTanh)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
 
-void BM_GeluErf(benchmark::State& state) {
-  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
-  for (auto _ : state) benchmark::DoNotOptimize(torch::gelu(x));
-  state.SetItemsProcessed(state.iterations() * x.numel());
-}
-BENCHMARK(BM_GeluErf)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
-
-void BM_RsdTanhGelu(benchmark::State& state) {
-  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden});
-  for (auto _ : state) benchmark::DoNotOptimize(rsd::nn::TanhGelu(x));
-  state.SetItemsProcessed(state.iterations() * x.numel());
-}
-BENCHMARK(BM_RsdTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
-
-void BM_RsdTanhGeluBackward(benchmark::State& state) {
+// The same, forward + backward, with a dense upstream gradient as fc2's backward delivers it.
+template <class Activation>
+void BM_GeluBackward(benchmark::State& state, Activation activation) {
   const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden}).requires_grad_(true);
-  const at::Tensor upstream = torch::randn_like(x);  // dense, as fc2's backward delivers it
+  const at::Tensor upstream = torch::randn_like(x);
   for (auto _ : state) {
-    rsd::nn::TanhGelu(x).backward(upstream);
+    activation(x).backward(upstream);
     x.mutable_grad().reset();
   }
   state.SetItemsProcessed(state.iterations() * x.numel());
 }
-BENCHMARK(BM_RsdTanhGeluBackward)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
 
-void BM_GeluTanhBackward(benchmark::State& state) {
-  const at::Tensor x = torch::randn({state.range(0) * kFrames, kHidden}).requires_grad_(true);
-  const at::Tensor upstream = torch::randn_like(x);  // dense, as fc2's backward delivers it
-  for (auto _ : state) {
-    torch::gelu(x, "tanh").backward(upstream);
-    x.mutable_grad().reset();
-  }
-  state.SetItemsProcessed(state.iterations() * x.numel());
-}
-BENCHMARK(BM_GeluTanhBackward)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+const auto kTorchTanhGelu = [](const at::Tensor& x) { return torch::gelu(x, "tanh"); };
+const auto kTorchErfGelu = [](const at::Tensor& x) { return torch::gelu(x); };
+const auto kRsdTanhGelu = [](const at::Tensor& x) { return rsd::nn::TanhGelu(x); };
+
+BENCHMARK_CAPTURE(BM_GeluForward, torch_tanh, kTorchTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeluForward, torch_erf, kTorchErfGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeluForward, rsd_tanh, kRsdTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeluBackward, torch_tanh, kTorchTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_GeluBackward, rsd_tanh, kRsdTanhGelu)->Arg(1)->Arg(50)->Arg(256)->Unit(benchmark::kMillisecond);
 
 void BM_LayerNorm(benchmark::State& state) {
   const at::Tensor x = torch::randn({state.range(0), kFrames, kModel});
