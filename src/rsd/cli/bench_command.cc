@@ -155,7 +155,8 @@ nlohmann::json RunBench(const BenchArgs& a) {
   const diffusion::NoiseSchedule schedule{diffusion::ScheduleOptions{}};
   nlohmann::json out = {{"what", a.what}, {"threads", a.threads}, {"obs_dim", a.obs_dim},
                         {"d_model", a.d_model}, {"depth", a.depth}, {"heads", a.heads},
-                        {"frames", a.horizon + 1}, {"repeats", a.repeats}};
+                        {"frames", a.horizon + 1}, {"repeats", a.repeats},
+                        {"blas_kernel", nn::BlasKernelName()}};
   if (a.what == "sgemm") {
     const int64_t n = 1024;
     const at::Tensor x = torch::randn({n, n}), y = torch::randn({n, n});

@@ -142,6 +142,8 @@ void RunEval(const EvalArgs& args) {
         {"execute", options.execute},
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
+        // Results repeat bit for bit on the same machine with the same BLAS kernels.
+        {"blas_kernel", nn::BlasKernelName()},
         {"per_seed", per_seed},
         {"aggregate", eval::ToJson(agg)},
         {"cost",

@@ -24,4 +24,12 @@ void ConfigureRuntime(int threads) {
   }
 }
 
+std::string BlasKernelName() {
+  using CoreName = char* (*)();
+  if (auto* core_name = reinterpret_cast<CoreName>(dlsym(RTLD_DEFAULT, "openblas_get_corename"))) {
+    if (const char* name = core_name()) return name;
+  }
+  return "";
+}
+
 }  // namespace rsd::nn

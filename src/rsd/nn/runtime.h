@@ -12,8 +12,15 @@
 //   rsd::nn::ConfigureRuntime(/*threads=*/1);
 #pragma once
 
+#include <string>
+
 namespace rsd::nn {
 
 void ConfigureRuntime(int threads);
+
+// The OpenBLAS kernel set doing the matrix products ("Haswell", "Cooperlake", …; "" when the
+// BLAS is not OpenBLAS). OpenBLAS picks it from the CPU at load time unless OPENBLAS_CORETYPE
+// names one; benchmarks report it because the choice moves sgemm speed by up to 1.5×.
+std::string BlasKernelName();
 
 }  // namespace rsd::nn
