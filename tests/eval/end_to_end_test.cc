@@ -44,6 +44,9 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_EQ(e.at("execute").get<int>(), 2);
   EXPECT_EQ(e.at("aggregate").at("seeds").get<int>(), 2);
   EXPECT_TRUE(e.at("aggregate").at("cvar_0.1").at("mean").is_number());
+  // Provenance for bit-for-bit repeats: the OpenBLAS kernel set that ran (Debian's LibTorch links
+  // OpenBLAS, so this is a core name such as "Haswell", never empty here).
+  EXPECT_FALSE(e.at("blas_kernel").get<std::string>().empty());
   const std::string report = core::ReadFile(dir / "run/report.md");
   EXPECT_NE(report.find("| `cvar:0.1` |"), std::string::npos);
   EXPECT_NE(report.find("## Commands"), std::string::npos);

@@ -1,4 +1,8 @@
 #include "rsd/agents/behavior/collector.h"
+
+#include <limits>
+
+#include "rsd/agents/behavior/sac.h"
 #include "rsd/data/offline_dataset.h"
 #include "rsd/risk/return_metrics.h"
 #include "test_util.h"
@@ -30,6 +34,35 @@ TEST(Sac, ImprovesReturnOnPointMass) {
   // Every finished episode is an episode of the dataset; a run cut by the budget adds one more.
   const size_t episodes = d.Episodes().size();
   EXPECT_TRUE(episodes == stats.episode_returns.size() || episodes == stats.episode_returns.size() + 1);
+}
+
+// The temperature follows the entropy target: α rises while the policy's entropy is below it and
+// falls while above. A target far above any reachable entropy (+20 nats for 2 tanh-squashed
+// dimensions, whose entropy is at most 2·log 2) must raise α from its initial 1; one far below
+// (−20) must lower it. The unset default is SAC's −A: the same α as an explicit −2, bit for bit.
+// 200 updates from the same seed on the same buffer, so only α's target differs.
+TEST(Sac, TemperatureFollowsTheEntropyTarget) {
+  ReplayBuffer buffer;
+  buffer.obs_dim = 4;
+  buffer.act_dim = 2;
+  core::Rng rng(5);
+  for (int i = 0; i < 256; ++i) {
+    const std::vector<double> o{rng.Uniform(0, 1), rng.Uniform(0, 1), 0.1, 0.1};
+    const std::vector<double> a{rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1)};
+    buffer.Add(o, a, -rng.Uniform(0, 1), o, false);
+  }
+  const auto alpha_after = [&](double target_entropy) {
+    SacOptions options;
+    options.hidden = 32;
+    options.target_entropy = target_entropy;
+    Sac sac(4, 2, -0.1, 0.1, options, /*seed=*/7);
+    core::Rng batch_rng(9);
+    for (int step = 0; step < 200; ++step) sac.Update(buffer.Sample(64, batch_rng));
+    return sac.alpha();
+  };
+  EXPECT_GT(alpha_after(20.0), 1.0);  // started at initial_alpha = 1
+  EXPECT_LT(alpha_after(-20.0), 1.0);
+  EXPECT_EQ(alpha_after(std::numeric_limits<double>::quiet_NaN()), alpha_after(-2.0));
 }
 
 }  // namespace

@@ -25,6 +25,7 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   o.sac.gamma = c.GetDouble("sac.gamma", o.sac.gamma);
   o.sac.tau = c.GetDouble("sac.tau", o.sac.tau);
   o.sac.initial_alpha = c.GetDouble("sac.initial_alpha", o.sac.initial_alpha);
+  if (c.Has("sac.target_entropy")) o.sac.target_entropy = c.GetDouble("sac.target_entropy", 0.0);
   o.sac.batch = c.GetInt("sac.batch", o.sac.batch);
   RSD_CHECK(o.total_steps > 0 && o.random_steps >= 0 && o.random_steps <= o.total_steps,
             "collect: need 0 ≤ random_steps ≤ total_steps and total_steps > 0, got {} and {}",
@@ -114,7 +115,7 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
       snapshots.push_back(std::move(snap));
     }
     if (step % 100 == 0) {
-      progress.Update(step + 1, returns.empty() ? "" : fmt::format("last return {:.2f}", returns.back()));
+      progress.Update(step + 1, returns.empty() ? "" : fmt::format("last return {:.2f}, α {:.3g}", returns.back(), sac.alpha()));
     }
   }
   progress.Update(options.total_steps);

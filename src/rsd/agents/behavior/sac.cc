@@ -151,7 +151,10 @@ SacLosses Sac::Update(const ReplayBuffer::Batch& b) {
   actor_loss.backward();
   n.actor_opt->step();
 
-  const at::Tensor alpha_loss = -(n.log_alpha * (logp.detach() - static_cast<double>(n.act_dim))).mean();
+  // J(α) = E[−α (log π(a|s) + H_target)]: α grows while the policy's entropy is below the target.
+  const double target_entropy =
+      std::isnan(n.options.target_entropy) ? -static_cast<double>(n.act_dim) : n.options.target_entropy;
+  const at::Tensor alpha_loss = -(n.log_alpha * (logp.detach() + target_entropy)).mean();
   n.alpha_opt->zero_grad();
   alpha_loss.backward();
   n.alpha_opt->step();

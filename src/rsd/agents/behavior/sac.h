@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <string>
+#include <limits>
 #include <vector>
 
 #include "rsd/core/rng.h"
@@ -24,6 +25,9 @@ struct SacOptions {
   double gamma = 0.99;
   double tau = 0.005;          // target network Polyak rate
   double initial_alpha = 1.0;  // entropy temperature at the start
+  // Entropy the temperature steers the policy towards, in nats of the tanh-squashed action in
+  // (−1, 1)^A; NaN means SAC's usual −A (A = action dimensions).
+  double target_entropy = std::numeric_limits<double>::quiet_NaN();
   int64_t batch = 256;
 };
 
