@@ -21,7 +21,7 @@ rsd_add_test_binary(rsd_foundation_tests fast
   core/config_test.cc core/rng_test.cc core/atomic_file_test.cc
   risk/risk_measure_test.cc risk/return_metrics_test.cc
   data/hdf5_io_test.cc data/minari_io_test.cc data/returns_test.cc data/window_sampler_test.cc
-  data/normalizer_test.cc data/relabel_test.cc)
+  data/normalizer_test.cc data/relabel_test.cc data/penalty_resampling_test.cc)
 
 target_link_libraries(rsd_test_support INTERFACE rsd::nn rsd::diffusion rsd::critic rsd::agents)
 

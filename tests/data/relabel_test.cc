@@ -41,6 +41,8 @@ TEST(Relabel, HopperPitchOutsideTheBoundIsRiskyAndPenalized) {
   EXPECT_EQ(d.infos.at("penalized"), expected_risky);
   for (int64_t i = 0; i < d.size(); ++i) {
     EXPECT_FLOAT_EQ(d.rewards[i], 1.0F + i + (expected_risky[i] != 0 ? -50.0F : 0.0F)) << i;
+    // The shift a critic redraws penalties with: the penalty on risky rows, 0 elsewhere.
+    EXPECT_FLOAT_EQ(d.infos.at("penalty_shift")[i], expected_risky[i] != 0 ? -50.0F : 0.0F) << i;
   }
   EXPECT_NE(d.metadata.at("relabel").find("threshold 0.1"), std::string::npos);
 }

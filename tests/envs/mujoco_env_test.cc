@@ -242,6 +242,22 @@ TEST(MujocoEnvs, CheetahPenaltyReplacesTheForwardTerm) {
       EXPECT_NEAR(r.reward, -70.0 - 0.1 * 6 * 0.25, 1e-12);
     }
   }
+  // With the penalty off, a risky step still records the shift that firing would make: reward +
+  // shift is the penalized reward (what a critic redrawing penalties relies on).
+  std::unique_ptr<Env> off = Make("risky-halfcheetah", {"env.risk_threshold=1e-9", "env.penalty_probability=0"});
+  off->Reset(4);
+  int risky = 0;
+  for (int t = 0; t < 20; ++t) {
+    const StepResult r = off->Step(a);
+    EXPECT_FALSE(r.penalized);
+    if (!r.risky) {
+      EXPECT_EQ(r.penalty_shift, 0.0);
+      continue;
+    }
+    ++risky;
+    EXPECT_NEAR(r.reward + r.penalty_shift, -70.0 - 0.1 * 6 * 0.25, 1e-9);
+  }
+  EXPECT_GT(risky, 0);
 }
 
 TEST(MujocoEnvs, HopperPitchRiskUsesThePitchAfterTheStep) {

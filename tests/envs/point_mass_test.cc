@@ -47,8 +47,12 @@ TEST(RiskyPointMass, DiskEdgeIsInside) {
   EXPECT_TRUE(env.InDisk(0.8 - 1e-12, 0.5));
   EXPECT_FALSE(env.InDisk(0.5, 0.8 + 1e-9));
   env.SetState({0.5, 0.8 - 1e-12});
-  EXPECT_TRUE(env.Step({0.0, 0.1}).risky);  // the pre-move position decides
-  EXPECT_FALSE(env.Step({0.0, 0.0}).risky);  // now at y = 0.9
+  const StepResult inside = env.Step({0.0, 0.1});
+  EXPECT_TRUE(inside.risky);  // the pre-move position decides
+  EXPECT_DOUBLE_EQ(inside.penalty_shift, -50.0);  // recorded whether or not the penalty fired
+  const StepResult outside = env.Step({0.0, 0.0});
+  EXPECT_FALSE(outside.risky);  // now at y = 0.9
+  EXPECT_DOUBLE_EQ(outside.penalty_shift, 0.0);
 }
 
 TEST(RiskyPointMass, GoalTerminatesAndTimeLimitTruncates) {

@@ -44,8 +44,10 @@ OfflineDataset RelabelOraac(const OfflineDataset& source, const std::string& rob
   OfflineDataset d = source;
   std::vector<float>& risky = d.infos["risky"];
   std::vector<float>& penalized = d.infos["penalized"];
+  std::vector<float>& penalty_shift = d.infos["penalty_shift"];
   risky.assign(d.size(), 0.0F);
   penalized.assign(d.size(), 0.0F);
+  penalty_shift.assign(d.size(), 0.0F);
   core::Rng rng(core::DeriveSeed(seed, "relabel"));
   int64_t skipped = 0;
   for (int64_t row = 0; row < d.size(); ++row) {
@@ -68,15 +70,18 @@ OfflineDataset RelabelOraac(const OfflineDataset& source, const std::string& rob
       is_risky = std::abs(next[1]) >= options.risk_threshold;
     }
     risky[row] = is_risky ? 1.0F : 0.0F;
-    if (!is_risky || !rng.Bernoulli(options.penalty_probability)) continue;
-    penalized[row] = 1.0F;
+    if (!is_risky) continue;
+    double penalized_reward = d.rewards[row] + options.penalty;
     if (kind == envs::LocomotionRobot::kHalfCheetah) {
       double ctrl = 0;
       for (int i = 0; i < d.act_dim; ++i) ctrl += 0.1 * d.Action(row)[i] * d.Action(row)[i];
-      d.rewards[row] = static_cast<float>(options.penalty - ctrl);
-    } else {
-      d.rewards[row] = static_cast<float>(d.rewards[row] + options.penalty);
+      penalized_reward = options.penalty - ctrl;
     }
+    // What the penalty would add here, recorded whether or not it fires (see StepResult).
+    penalty_shift[row] = static_cast<float>(penalized_reward - d.rewards[row]);
+    if (!rng.Bernoulli(options.penalty_probability)) continue;
+    penalized[row] = 1.0F;
+    d.rewards[row] = static_cast<float>(penalized_reward);
   }
   d.metadata["relabel"] = fmt::format(
       "O-RAAC penalties for {}: threshold {}, probability {}, penalty {}, seed {}{}", robot, options.risk_threshold,

@@ -52,7 +52,12 @@ PlanBatch WindowSampler::Sample(int batch_size) {
   RSD_CHECK(batch_size > 0, "batch size must be positive, got {}", batch_size);
   std::vector<int64_t> rows(batch_size);
   for (auto& r : rows) r = static_cast<int64_t>(rng_.UniformInt(static_cast<uint64_t>(size())));
-  return Gather(rows);
+  PlanBatch batch = Gather(rows);
+  if (resampler_) {
+    float* ret = batch.returns.data_ptr<float>();
+    for (int i = 0; i < batch_size; ++i) ret[i] = static_cast<float>(resampler_->SampleReturn(rows[i], rng_));
+  }
+  return batch;
 }
 
 PlanBatch WindowSampler::Gather(const std::vector<int64_t>& rows) const {

@@ -11,11 +11,13 @@
 #include <ATen/core/Tensor.h>
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "rsd/core/rng.h"
 #include "rsd/data/normalizer.h"
 #include "rsd/data/offline_dataset.h"
+#include "rsd/data/penalty_resampling.h"
 
 namespace rsd::data {
 
@@ -34,9 +36,13 @@ class WindowSampler {
   WindowSampler(const OfflineDataset& dataset, int horizon, std::vector<double> returns_to_go,
                 const Normalizer& normalizer, uint64_t seed);
 
+  // From now on Sample() gives each window a fresh draw of R_t with its risky-step penalties
+  // redrawn (PenaltyResampler) instead of the stored return-to-go; the draws use rng().
+  void ResamplePenalties(PenaltyResampler resampler) { resampler_ = std::move(resampler); }
+
   // Uniformly random rows t (every row starts a valid window).
   PlanBatch Sample(int batch_size);
-  // The windows that start at the given rows.
+  // The windows that start at the given rows, with the stored returns-to-go.
   PlanBatch Gather(const std::vector<int64_t>& rows) const;
 
   int horizon() const { return horizon_; }
@@ -55,6 +61,7 @@ class WindowSampler {
   std::vector<float> actions_;          // [S * act_dim]
   std::vector<double> returns_to_go_;   // [S]
   std::vector<int64_t> episode_end_;    // [S]
+  std::optional<PenaltyResampler> resampler_;
   core::Rng rng_;
 };
 

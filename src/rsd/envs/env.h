@@ -34,6 +34,10 @@ struct StepResult {
   bool truncated = false;   // the time limit
   bool risky = false;       // the risky condition held this step (a violation)
   bool penalized = false;   // the random penalty fired this step
+  // On a risky step, what the penalty adds to the reward when it fires, whether or not it fired
+  // this time (0 elsewhere). Datasets store it so a critic can redraw the penalty (Bernoulli) of
+  // every risky row instead of relying on the one draw the data happens to hold.
+  double penalty_shift = 0.0;
   bool diverged = false;    // the simulator failed (bad qpos/qvel/qacc); the episode is truncated
 };
 

@@ -56,6 +56,7 @@ StepResult RiskyPointMass::Step(const std::vector<double>& action) {
   const double distance = std::hypot(options_.goal_x - x_, options_.goal_y - y_);
   r.reward = -distance - options_.step_cost;
   r.risky = InDisk(x_, y_);
+  if (r.risky) r.penalty_shift = options_.penalty;
   if (r.risky && rng_.Bernoulli(options_.penalty_probability)) {
     r.reward += options_.penalty;
     r.penalized = true;

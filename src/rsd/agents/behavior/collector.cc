@@ -43,6 +43,7 @@ void AppendTransition(data::OfflineDataset& d, const std::vector<double>& obs, c
   d.timeouts.push_back(r.truncated || (cut && !r.terminated) ? 1 : 0);
   d.infos["risky"].push_back(r.risky ? 1.0F : 0.0F);
   d.infos["penalized"].push_back(r.penalized ? 1.0F : 0.0F);
+  d.infos["penalty_shift"].push_back(static_cast<float>(r.penalty_shift));
 }
 
 double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed) {

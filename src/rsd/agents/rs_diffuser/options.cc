@@ -1,5 +1,7 @@
 #include "rsd/agents/rs_diffuser/options.h"
 
+#include <cmath>
+
 #include "rsd/core/error.h"
 
 namespace rsd::agents {
@@ -37,6 +39,8 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   t.grad_clip = c.GetDouble("train.grad_clip", t.grad_clip);
   t.seed = static_cast<uint64_t>(c.GetInt("train.seed", static_cast<int64_t>(t.seed)));
   t.threads = static_cast<int>(c.GetInt("train.threads", t.threads));
+  t.resample_penalties = c.GetBool("train.resample_penalties", t.resample_penalties);
+  if (c.Has("train.penalty_probability")) t.penalty_probability = c.GetDouble("train.penalty_probability", 0.0);
 
   PlanOptions& p = o.plan;
   p.sampler.kind = c.GetString("plan.sampler", p.sampler.kind);
@@ -55,6 +59,8 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   RSD_CHECK(t.ema_decay >= 0 && t.ema_decay < 1, "train.ema_decay must lie in [0, 1), got {}", t.ema_decay);
   RSD_CHECK(t.log_every >= 1 && t.checkpoint_every >= 1, "train.log_every and train.checkpoint_every must be positive");
   RSD_CHECK(t.threads >= 1, "train.threads must be at least 1, got {}", t.threads);
+  RSD_CHECK(std::isnan(t.penalty_probability) || (t.penalty_probability >= 0 && t.penalty_probability <= 1),
+            "train.penalty_probability must lie in [0, 1], got {}", t.penalty_probability);
   RSD_CHECK(p.candidates >= 1, "plan.candidates must be at least 1, got {}", p.candidates);
   return o;
 }

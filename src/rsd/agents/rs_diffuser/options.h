@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "rsd/core/config.h"
@@ -44,6 +45,11 @@ struct TrainOptions {
   double grad_clip = 0.0;    // 0: off
   uint64_t seed = 0;
   int threads = 1;           // intra-op threads (LibTorch)
+  // Beyond the paper: train the critic on returns whose risky-step penalties are redrawn each time
+  // a window is sampled (data/penalty_resampling.h), so its lower tail does not rest on the few
+  // penalties the data happens to hold. Needs infos/penalty_shift in the dataset.
+  bool resample_penalties = false;
+  double penalty_probability = std::numeric_limits<double>::quiet_NaN();  // NaN: the data's rate
 };
 
 // Inference-time settings: none of these is baked into a trained model.

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "rsd/agents/rs_diffuser/model_file.h"
@@ -14,6 +15,7 @@
 #include "rsd/core/error.h"
 #include "rsd/core/log.h"
 #include "rsd/core/rng.h"
+#include "rsd/data/penalty_resampling.h"
 #include "rsd/data/returns.h"
 #include "rsd/data/window_sampler.h"
 #include "rsd/nn/runtime.h"
@@ -113,6 +115,20 @@ void TruncateLog(const fs::path& path, int64_t step) {
   core::WriteFileAtomic(path, kept);
 }
 
+// Returns the critic's [−1, 1] scale is fitted to when penalties are redrawn: the stored ones, the
+// penalty-free ones (the highest any draw reaches) and four draws per row, so the scale covers
+// what the critic will be trained on, not only the one draw the data holds.
+std::vector<double> ResampledScaleSample(const std::vector<double>& rtg, const data::PenaltyResampler& resampler,
+                                         uint64_t seed) {
+  std::vector<double> sample = rtg;
+  core::Rng rng(core::DeriveSeed(seed, "return-scale"));
+  for (size_t row = 0; row < rtg.size(); ++row) {
+    sample.push_back(resampler.BaseReturn(static_cast<int64_t>(row)));
+    for (int k = 0; k < 4; ++k) sample.push_back(resampler.SampleReturn(static_cast<int64_t>(row), rng));
+  }
+  return sample;
+}
+
 void CheckFinite(double value, const char* name, int64_t step) {
   RSD_CHECK(std::isfinite(value),
             "training step {}: the {} loss is {}; nothing was saved for this step. Lower train.lr, "
@@ -136,6 +152,13 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   const TrainOptions& to = options.train;
   nn::ConfigureRuntime(to.threads);
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
+  std::optional<data::PenaltyResampler> resampler;
+  if (to.resample_penalties) {
+    resampler = data::PenaltyResampler::Fit(dataset, options.model.gamma, to.penalty_probability);
+    spdlog::info("critic targets: penalties redrawn on {} risky rows with p = {:.4f} ({} fired in the data{})",
+                 resampler->risky_rows(), resampler->probability(), resampler->penalized_rows(),
+                 std::isnan(to.penalty_probability) ? ", p is their rate" : ", p set by train.penalty_probability");
+  }
 
   std::unique_ptr<RsDiffuser> model;
   fs::path resume_dir;
@@ -153,7 +176,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     shape.act_dim = dataset.act_dim;
     std::tie(shape.act_low, shape.act_high) = ActionBounds(dataset);
     shape.normalizer = data::Normalizer::Fit(dataset.observations, dataset.obs_dim);
-    shape.return_scale = data::ReturnScale::Fit(rtg);
+    shape.return_scale = data::ReturnScale::Fit(resampler ? ResampledScaleSample(rtg, *resampler, to.seed) : rtg);
     model = std::make_unique<RsDiffuser>(options.model, std::move(shape),
                                          core::DeriveSeed(to.seed, "init"));
   }
@@ -169,6 +192,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   state.sampler = std::make_unique<data::WindowSampler>(dataset, options.model.horizon, rtg,
                                                         model->shape().normalizer,
                                                         core::DeriveSeed(to.seed, "data"));
+  if (resampler) state.sampler->ResamplePenalties(*resampler);
   if (resume) LoadTrainState(resume_dir, state);
   TrainSummary summary;
   summary.first_step = state.step;

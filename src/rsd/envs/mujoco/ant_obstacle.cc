@@ -99,6 +99,7 @@ StepResult RiskyAnt::Step(const std::vector<double>& action) {
   const double distance = std::hypot(options_.goal_x - x, options_.goal_y - y);
   r.reward = -distance + options_.velocity_weight * speed;
   r.risky = InDisk(x, y);
+  if (r.risky) r.penalty_shift = options_.penalty;
   if (r.risky && rng_.Bernoulli(options_.penalty_probability)) {
     r.reward += options_.penalty;
     r.penalized = true;

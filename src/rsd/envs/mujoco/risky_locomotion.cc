@@ -145,6 +145,10 @@ StepResult RiskyLocomotion::Step(const std::vector<double>& action) {
   } else {
     r.risky = std::abs(data().qpos[2]) >= options_.risk_threshold;  // outside the open interval
   }
+  if (r.risky) {
+    // O-RAAC's cheetah: the penalty replaces the forward reward; elsewhere it is added.
+    r.penalty_shift = f.velocity_risk ? options_.penalty - forward_velocity : options_.penalty;
+  }
   if (r.risky && rng_.Bernoulli(options_.penalty_probability)) {
     r.penalized = true;
     if (f.velocity_risk) {
