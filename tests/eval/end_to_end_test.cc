@@ -1,9 +1,13 @@
 // End-to-end smoke test of the `rsd` program: collect tiny data, train a few steps for two seeds,
 // plan, evaluate a risk list, and check every artifact the quickstart promises.
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/text.h"
 #include "rsd/data/dataset_io.h"
 #include "test_util.h"
 
@@ -19,6 +23,20 @@ int RunRsdCapturing(const std::string& command, const std::filesystem::path& log
   return status;
 }
 
+// The values of one named column of a CSV text (header on the first line).
+std::vector<double> CsvColumn(const std::string& csv, const std::string& name) {
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  const std::vector<std::string> header = core::SplitList(line);
+  const auto col = static_cast<size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  std::vector<double> values;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && col < header.size()) values.push_back(std::stod(core::SplitList(line).at(col)));
+  }
+  return values;
+}
+
 TEST(EndToEnd, CollectTrainPlanEvalReport) {
   testing::TempDir dir;
   const std::string rsd = RSD_BINARY;
@@ -32,6 +50,18 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   // Training into an existing run without --resume refuses and keeps the model.
   EXPECT_NE(RunRsd(rsd + " train --data " + d + "/pm.h5 --out " + d + "/run --seeds 0"), 0);
   ASSERT_EQ(RunRsd(rsd + " plan --run " + d + "/run --state 0.8,0.8,0.1,0.1 -n 4 --out " + d + "/plans.csv"), 0);
+  // Scoring the sampled plans again gives each the critic's ρ it was printed with (the CSV keeps 6
+  // significant digits of every state, hence the tolerance).
+  ASSERT_EQ(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/plans.csv --out " + d + "/scored.csv"), 0);
+  const std::vector<double> sampled_rho = CsvColumn(core::ReadFile(dir / "plans.csv"), "rho");
+  const std::vector<double> scored_rho = CsvColumn(core::ReadFile(dir / "scored.csv"), "rho");
+  ASSERT_EQ(sampled_rho.size(), 4U * 5U);  // 4 plans × 5 frames (horizon 4)
+  ASSERT_EQ(scored_rho.size(), sampled_rho.size());
+  for (size_t i = 0; i < sampled_rho.size(); ++i) {
+    EXPECT_NEAR(scored_rho[i], sampled_rho[i], 1e-3 * (1 + std::abs(sampled_rho[i]))) << "row " << i;
+  }
+  core::WriteFileAtomic(dir / "short.csv", "plan,frame,s0,s1,s2,s3\n0,0,0.8,0.8,0.1,0.1\n");
+  EXPECT_NE(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/short.csv"), 0);
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:0.1,upper:0.1 --episodes 3"
                 " --steps 2 --execute 2"), 0);
   for (const char* f : {"run/config.toml", "run/dataset.json", "run/report.md", "run/commands.txt",

@@ -7,6 +7,8 @@
 #include "branch_task.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/data/window_sampler.h"
+#include "rsd/risk/risk_measure.h"
 #include "test_util.h"
 
 namespace rsd::agents {
@@ -54,6 +56,38 @@ TEST(RsDiffuserTraining, ResumeEqualsUninterruptedRun) {
   ExpectSameWeights(LatestCheckpoint(dir / "straight"), LatestCheckpoint(dir / "resumed"));
   EXPECT_EQ(core::ReadFile(dir / "straight" / "train_log.csv").substr(0, 60),
             core::ReadFile(dir / "resumed" / "train_log.csv").substr(0, 60));
+}
+
+// The branch task with the risky branch's penalty never fired in the data (its final reward is
+// always +0.4) but recorded as a −1.4 shift on that risky row: redrawing it with p = 0.2 must teach
+// the critic the true law (+0.4 w.p. 0.8, −1.0 w.p. 0.2: CVaR_0.1 = −1.0) that the stored returns
+// (all +0.4) do not show. Tolerance 0.25: well inside the 1.4 between the law's tail and what a
+// critic trained on the stored returns alone would say (+0.4; measured 0.36 with resampling off,
+// −1.06 with it, 400 steps).
+TEST(RsDiffuserTraining, RedrawnPenaltiesTeachTheCriticATailTheDataLacks) {
+  testing::TempDir dir;
+  data::OfflineDataset d = testing::BranchDataset(3, 100);
+  d.infos["risky"].assign(d.size(), 0.0F);
+  d.infos["penalized"].assign(d.size(), 0.0F);
+  d.infos["penalty_shift"].assign(d.size(), 0.0F);
+  std::vector<int64_t> risky_starts;
+  for (int e = 1; e < 100; e += 2) {
+    const int64_t last = (e + 1) * testing::kBranchLength - 1;
+    d.rewards[last] = 0.4F;
+    d.infos["risky"][last] = 1.0F;
+    d.infos["penalty_shift"][last] = -1.4F;
+    risky_starts.push_back(static_cast<int64_t>(e) * testing::kBranchLength);
+  }
+  RsDiffuserOptions o = testing::SmallOptions(400);
+  o.train.resample_penalties = true;
+  o.train.penalty_probability = 0.2;
+  TrainRsDiffuser(d, o, dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  data::WindowSampler sampler(d, testing::kBranchLength, std::vector<double>(d.size(), 0.0),
+                              model.shape().normalizer, 0);
+  const at::Tensor unit = model.CriticQuantiles(sampler.Gather(risky_starts).plan).mean(0, true);
+  const double cvar = risk::ParseRisk("cvar:0.1").Apply(model.shape().return_scale.FromUnit(unit)).item<double>();
+  EXPECT_NEAR(cvar, -1.0, 0.25);
 }
 
 TEST(RsDiffuserTraining, SaveLoadRoundTripGivesIdenticalPlans) {

@@ -1,8 +1,14 @@
 // `rsd plan`: samples plans for one state and shows what the planner intends and how the risk dial
-// moves it: every plan with the critic's predicted quantiles and ρ, as CSV.
+// moves it: every plan with the critic's predicted quantiles and ρ, as CSV. `--score FILE` instead
+// reads plans in that CSV layout (plan, frame, s0 … s{D−1}; other columns ignored) — windows cut
+// from a dataset, hand-drawn detours — and gives each the critic's quantiles and ρ, so the
+// critic's view of any path can be set against what is known about it.
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <iostream>
+#include <map>
+#include <sstream>
 
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
@@ -15,6 +21,7 @@
 #include "rsd/core/text.h"
 #include "rsd/nn/runtime.h"
 #include "rsd/risk/return_metrics.h"
+#include "rsd/risk/risk_measure.h"
 
 namespace fs = std::filesystem;
 
@@ -32,6 +39,7 @@ struct PlanArgs {
   std::string sampler = "ddim";
   bool scale_given = false, steps_given = false, sampler_given = false;
   std::string out;
+  std::string score;
   uint64_t sample_seed = 0;
 };
 
@@ -42,6 +50,48 @@ std::vector<float> ParseState(const std::string& text, int expected) {
   return std::vector<float>(values.begin(), values.end());
 }
 
+// Plans [P, frames, dim] (raw units) from a CSV with columns plan, frame, s0 … s{dim−1}.
+at::Tensor ReadPlansCsv(const std::string& path, int64_t frames, int64_t dim) {
+  std::istringstream lines(core::ReadFile(path));
+  std::string line;
+  RSD_CHECK(static_cast<bool>(std::getline(lines, line)), "{} is empty; expected a header plan,frame,s0,…", path);
+  const std::vector<std::string> header = core::SplitList(line);
+  const auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    RSD_CHECK(it != header.end(), "{} has no column '{}'; the header must hold plan, frame and s0 … s{}", path,
+              name, dim - 1);
+    return static_cast<size_t>(it - header.begin());
+  };
+  const size_t plan_col = column("plan"), frame_col = column("frame");
+  std::vector<size_t> state_cols;
+  for (int64_t d = 0; d < dim; ++d) state_cols.push_back(column(fmt::format("s{}", d)));
+  std::map<int64_t, std::map<int64_t, std::vector<float>>> plans;  // plan → frame → state
+  for (int line_number = 2; std::getline(lines, line); ++line_number) {
+    if (line.empty()) continue;
+    const std::vector<double> v = core::ParseNumbers(line, fmt::format("{} line {}", path, line_number));
+    RSD_CHECK(v.size() == header.size(), "{} line {}: {} values, the header has {}", path, line_number, v.size(),
+              header.size());
+    std::vector<float>& state = plans[static_cast<int64_t>(v[plan_col])][static_cast<int64_t>(v[frame_col])];
+    RSD_CHECK(state.empty(), "{} line {}: plan {} frame {} appears twice", path, line_number, v[plan_col],
+              v[frame_col]);
+    for (size_t c : state_cols) state.push_back(static_cast<float>(v[c]));
+  }
+  RSD_CHECK(!plans.empty(), "{} holds no plans", path);
+  at::Tensor out = torch::empty({static_cast<int64_t>(plans.size()), frames, dim}, torch::kFloat32);
+  int64_t p = 0;
+  for (const auto& [id, by_frame] : plans) {
+    RSD_CHECK(static_cast<int64_t>(by_frame.size()) == frames && by_frame.begin()->first == 0 &&
+                  by_frame.rbegin()->first == frames - 1,
+              "{}: plan {} has {} frames, but the model plans frames 0 … {} (horizon {})", path, id, by_frame.size(),
+              frames - 1, frames - 1);
+    for (const auto& [f, state] : by_frame) {
+      std::copy(state.begin(), state.end(), out[p][f].data_ptr<float>());
+    }
+    ++p;
+  }
+  return out;
+}
+
 void RunPlan(const PlanArgs& args) {
   nn::ConfigureRuntime(1);
   const fs::path run(args.run);
@@ -50,7 +100,7 @@ void RunPlan(const PlanArgs& args) {
     seed_dir = SeedDir(run, args.seed >= 0 ? args.seed : TrainedSeeds(run).front());
   }
   agents::RsDiffuser model = agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(seed_dir));
-  const std::vector<float> state = ParseState(args.state, model.shape().obs_dim);
+  RSD_CHECK(!args.score.empty() || !args.state.empty(), "rsd plan needs --state (sample plans) or --score FILE");
 
   // The run's preset supplies the plan settings; flags given on the command line replace them.
   agents::PlanOptions options;
@@ -65,8 +115,19 @@ void RunPlan(const PlanArgs& args) {
   if (args.scale_given) options.sampler.guide_scale = args.scale;
   model.SetPlanOptions(options);
   model.SetInferenceSeed(args.sample_seed);
-  const at::Tensor obs = torch::tensor(state).unsqueeze(0).repeat({args.count, 1});
-  const agents::PlanResult result = model.Plan(obs);
+  agents::PlanResult result;
+  if (args.score.empty()) {
+    const std::vector<float> state = ParseState(args.state, model.shape().obs_dim);
+    const at::Tensor obs = torch::tensor(state).unsqueeze(0).repeat({args.count, 1});
+    result = model.Plan(obs);
+  } else {
+    RSD_CHECK(args.risk != "none", "--score ranks plans by a risk measure; give --risk (e.g. cvar:0.1)");
+    result.plans = ReadPlansCsv(args.score, model.frames(), model.shape().obs_dim);
+    const at::Tensor unit = model.CriticQuantiles(model.shape().normalizer.Normalize(result.plans));
+    result.quantiles = model.shape().return_scale.FromUnit(unit);
+    result.rho = risk::ParseRisk(args.risk).Apply(result.quantiles);
+  }
+  const int64_t count = result.plans.size(0);
 
   // One row per (plan, frame): the planned state, then the plan's ρ and quantiles.
   const int64_t frames = result.plans.size(1), dim = result.plans.size(2);
@@ -77,7 +138,7 @@ void RunPlan(const PlanArgs& args) {
   for (int64_t q = 0; q < n; ++q) csv += fmt::format(",q{}", q);
   csv += "\n";
   const at::Tensor plans = result.plans.contiguous();
-  for (int64_t p = 0; p < args.count; ++p) {
+  for (int64_t p = 0; p < count; ++p) {
     std::string tail = fmt::format(",{:.6g}", result.rho[p].item<double>());
     for (int64_t q = 0; q < n; ++q) tail += fmt::format(",{:.6g}", result.quantiles[p][q].item<double>());
     for (int64_t f = 0; f < frames; ++f) {
@@ -89,11 +150,12 @@ void RunPlan(const PlanArgs& args) {
   if (!args.out.empty()) {
     core::WriteFileAtomic(args.out, csv);
   }
-  std::vector<double> rho(args.count);
-  for (int p = 0; p < args.count; ++p) rho[p] = result.rho[p].item<double>();
+  std::vector<double> rho(count);
+  for (int p = 0; p < count; ++p) rho[p] = result.rho[p].item<double>();
   const risk::ReturnStats s = risk::SummarizeReturns(rho, 0.1);
-  std::cout << fmt::format("{} plans from {} under {} (scale {}): rho mean {:.3f}, min {:.3f}, max {:.3f}\n",
-                           args.count, seed_dir.string(), args.risk, options.sampler.guide_scale,
+  std::cout << fmt::format("{} plans {} {} under {}{}: rho mean {:.3f}, min {:.3f}, max {:.3f}\n", count,
+                           args.score.empty() ? "from" : "scored by", seed_dir.string(), args.risk,
+                           args.score.empty() ? fmt::format(" (scale {})", options.sampler.guide_scale) : "",
                            s.mean, s.min, s.max);
   const at::Tensor final_mean = result.plans.select(1, frames - 1).mean(0).contiguous();  // [D]
   const float* m = final_mean.data_ptr<float>();
@@ -106,10 +168,11 @@ void RunPlan(const PlanArgs& args) {
 
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
   auto args = std::make_shared<PlanArgs>();
-  CLI::App* cmd = app.add_subcommand("plan", "Sample plans for one state with the critic's quantiles and rho");
+  CLI::App* cmd = app.add_subcommand("plan", "Sample plans for one state (or score given ones) with the critic's quantiles and rho");
   cmd->add_option("--run", args->run, "run directory (runs/NAME) or one seed's directory")->required();
   cmd->add_option("--seed", args->seed, "which trained seed (default: the lowest)");
-  cmd->add_option("--state", args->state, "the current state, comma separated")->required();
+  cmd->add_option("--state", args->state, "the current state, comma separated (sampling)");
+  cmd->add_option("--score", args->score, "score the plans in this CSV (plan,frame,s0,…) instead of sampling");
   cmd->add_option("--risk", args->risk, "cvar:A, upper:A, var:A, mean, wang:ETA or none")->default_val("cvar:0.1");
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
   cmd->add_option("-n", args->count, "number of plans")->default_val(64)->check(CLI::PositiveNumber);
