@@ -12,7 +12,7 @@ const std::vector<float>& Column(const OfflineDataset& d, const char* name) {
   RSD_CHECK(it != d.infos.end(),
             "redrawing penalties needs the dataset column infos/{}, which this dataset lacks; "
             "re-create it with `rsd collect` or `rsd data import … --relabel` (they write it), or "
-            "train without train.resample_penalties",
+            "train with --set train.resample_penalties=false",
             name);
   RSD_CHECK(static_cast<int64_t>(it->second.size()) == d.size(), "infos/{} has {} rows, the dataset {}", name,
             it->second.size(), d.size());
@@ -46,7 +46,7 @@ PenaltyResampler PenaltyResampler::Fit(const OfflineDataset& dataset, double gam
   if (std::isnan(probability)) {
     RSD_CHECK(r.risky_rows_ > 0,
               "the dataset has no risky rows, so the penalty rate cannot be estimated; set "
-              "train.penalty_probability or train without train.resample_penalties");
+              "train.penalty_probability or train with --set train.resample_penalties=false");
     probability = static_cast<double>(r.penalized_rows_) / static_cast<double>(r.risky_rows_);
   }
   RSD_CHECK(probability >= 0.0 && probability <= 1.0, "penalty probability must lie in [0, 1], got {}",
