@@ -33,6 +33,7 @@ namespace {
 
 struct BenchArgs {
   std::string what = "plan";
+  std::string kernels = "fused";  // plan/eval: fused DiT path or the LibTorch modules
   int threads = 1;
   int batch = 256;
   int obs_dim = 4;
@@ -208,6 +209,10 @@ nlohmann::json RunBench(const BenchArgs& a) {
     agents::PlanOptions po;
     po.risk = "cvar:0.1";
     po.sampler.guide_scale = 1.0;
+    RSD_CHECK(a.kernels == "fused" || a.kernels == "libtorch", "--kernels '{}' is unknown; use fused or libtorch",
+              a.kernels);
+    po.fused = a.kernels == "fused";
+    out["kernels"] = a.kernels;
     model.SetPlanOptions(po);
     if (a.what == "plan") {
       const at::Tensor obs = torch::rand({a.plans, a.obs_dim});
@@ -242,6 +247,8 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--env", a->env, "with --what env: the environment")->default_val("risky-hopper");
   cmd->add_option("--copies", a->copies, "with --what env: VectorEnv copies")->default_val(16);
   cmd->add_option("--threads", a->threads, "intra-op threads")->default_val(1);
+  cmd->add_option("--kernels", a->kernels, "with --what plan|eval: fused (the default) or libtorch")
+      ->default_val("fused");
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);
   cmd->add_option("--plans", a->plans, "plans per guided decision")->default_val(1);

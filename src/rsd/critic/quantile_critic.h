@@ -32,6 +32,7 @@ class QuantileCriticImpl : public torch::nn::Module {
   explicit QuantileCriticImpl(const QuantileCriticOptions& options);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& t);  // → [B, N]
   const QuantileCriticOptions& options() const { return options_; }
+  nn::DitTrunk trunk() const { return trunk_; }
 
  private:
   QuantileCriticOptions options_;

@@ -31,10 +31,20 @@ class FrozenParameters {
 
 }  // namespace
 
-RiskGuide::RiskGuide(QuantileCritic critic, risk::RiskMeasure measure)
-    : critic_(std::move(critic)), measure_(measure) {}
+RiskGuide::RiskGuide(QuantileCritic critic, risk::RiskMeasure measure, bool fused)
+    : critic_(std::move(critic)), measure_(measure) {
+  if (fused && FusedQuantileCritic::Supported(*critic_)) {
+    fused_.emplace(*critic_);
+    weights_ = measure_.Weights(static_cast<int>(critic_->options().quantiles));
+  }
+}
 
 at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& t) {
+  if (fused_) {
+    at::Tensor grad = fused_->WeightedGradient(x, t, weights_);
+    grad.select(1, 0).zero_();
+    return grad;
+  }
   torch::AutoGradMode enable_grad(true);  // sampling runs under NoGradGuard; guidance needs autograd
   const FrozenParameters frozen(*critic_);
   const at::Tensor input = x.detach().requires_grad_(true);
@@ -46,7 +56,7 @@ at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& t) {
 
 at::Tensor RiskGuide::Objective(const at::Tensor& x, const at::Tensor& t) {
   torch::NoGradGuard no_grad;
-  return measure_.Apply(critic_->forward(x, t));
+  return measure_.Apply(fused_ ? fused_->Quantiles(x, t) : critic_->forward(x, t));
 }
 
 }  // namespace rsd::critic

@@ -92,6 +92,7 @@ class DitDenoiserImpl : public torch::nn::Module {
  public:
   explicit DitDenoiserImpl(const DitOptions& options);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& t);  // [B, T, in] → [B, T, in]
+  DitTrunk trunk() const { return trunk_; }
 
  private:
   DitTrunk trunk_{nullptr};

@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <cstring>
 
+#include "rsd/nn/fast_exp.h"
+
 namespace rsd::nn {
 namespace {
 
@@ -13,25 +15,6 @@ constexpr float kSqrtTwoOverPi = 0.7978845608028654F;  // √(2/π)
 constexpr float kCubic = 0.044715F;
 // Elements per parallel task: large enough that a task costs well over the pool's wake-up.
 constexpr int64_t kGrain = 32768;
-
-// e^v for v in [−87, 87], branch-free so loops over it vectorise: v = n·ln2 + r with |r| ≤ ln2/2,
-// e^r by its degree-6 Taylor polynomial (truncation ≤ 1.2e-7 relative, about one float ulp),
-// 2^n built in the exponent bits. ln2 is split into a short high part and a correction so n·ln2
-// is exact in float.
-__attribute__((always_inline)) inline float ExpInRange(float v) {
-  constexpr float kLog2e = 1.4426950408889634F;
-  constexpr float kLn2High = 0.693145751953125F;
-  constexpr float kLn2Low = 1.428606765330187e-06F;
-  constexpr float kRound = 12582912.0F;  // 1.5·2^23: adding and subtracting it rounds to nearest
-  const float n = (v * kLog2e + kRound) - kRound;
-  const float r = (v - n * kLn2High) - n * kLn2Low;
-  const float p =
-      1.0F + r * (1.0F + r * (0.5F + r * (1.0F / 6 + r * (1.0F / 24 + r * (1.0F / 120 + r * (1.0F / 720))))));
-  const int32_t bits = (static_cast<int32_t>(n) + 127) << 23;
-  float scale;
-  std::memcpy(&scale, &bits, sizeof scale);
-  return p * scale;
-}
 
 // σ(2u) for u = √(2/π)(x + 0.044715x³); the argument is clamped where σ is 0 or 1 in float.
 // (always_inline: without it GCC keeps these calls out of the AVX2 clones below, and a loop
@@ -44,12 +27,14 @@ __attribute__((always_inline)) inline float GateOf(float x) {
 }
 
 // The loops are compiled twice, for AVX2+FMA and for the baseline, and picked at load time.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void GeluLoop(const float* x, float* y, int64_t n) {
+}  // namespace
+
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void TanhGeluInto(const float* x, float* y, int64_t n) {
   for (int64_t i = 0; i < n; ++i) y[i] = x[i] * GateOf(x[i]);
 }
 
 // dy/dx = σ + x·σ(1 − σ)·2√(2/π)(1 + 3·0.044715x²), times the incoming gradient.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void GeluBackwardLoop(const float* x, const float* g,
+__attribute__((target_clones("arch=x86-64-v3", "default"))) void TanhGeluBackwardInto(const float* x, const float* g,
                                                                                 float* dx, int64_t n) {
   for (int64_t i = 0; i < n; ++i) {
     const float s = GateOf(x[i]);
@@ -58,13 +43,15 @@ __attribute__((target_clones("arch=x86-64-v3", "default"))) void GeluBackwardLoo
   }
 }
 
+namespace {
+
 at::Tensor GeluForward(const at::Tensor& input) {
   const at::Tensor x = input.contiguous();
   at::Tensor y = at::empty_like(x);
   const float* xp = x.data_ptr<float>();
   float* yp = y.data_ptr<float>();
   at::parallel_for(0, x.numel(), kGrain, [&](int64_t begin, int64_t end) {
-    GeluLoop(xp + begin, yp + begin, end - begin);
+    TanhGeluInto(xp + begin, yp + begin, end - begin);
   });
   return y;
 }
@@ -77,7 +64,7 @@ at::Tensor GeluBackward(const at::Tensor& input, const at::Tensor& grad_output) 
   const float* gp = g.data_ptr<float>();
   float* dp = dx.data_ptr<float>();
   at::parallel_for(0, x.numel(), kGrain, [&](int64_t begin, int64_t end) {
-    GeluBackwardLoop(xp + begin, gp + begin, dp + begin, end - begin);
+    TanhGeluBackwardInto(xp + begin, gp + begin, dp + begin, end - begin);
   });
   return dx;
 }

@@ -15,8 +15,15 @@
 
 #include <ATen/ATen.h>
 
+#include <cstdint>
+
 namespace rsd::nn {
 
 at::Tensor TanhGelu(const at::Tensor& x);
+
+// The same function on raw float arrays (the fused inference path): y[i] = gelu(x[i]), and
+// dx[i] = g[i]·gelu'(x[i]). AVX2 where the CPU has it; y may alias x, dx may alias g.
+void TanhGeluInto(const float* x, float* y, int64_t n);
+void TanhGeluBackwardInto(const float* x, const float* g, float* dx, int64_t n);
 
 }  // namespace rsd::nn

@@ -52,6 +52,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   p.risk = c.GetString("plan.risk", p.risk);
   p.candidates = static_cast<int>(c.GetInt("plan.candidates", p.candidates));
   p.execute = static_cast<int>(c.GetInt("plan.execute", p.execute));
+  p.fused = c.GetBool("plan.fused", p.fused);
 
   RSD_CHECK(m.horizon >= 1, "model.horizon must be at least 1, got {}", m.horizon);
   RSD_CHECK(t.steps >= 1 && t.batch >= 1, "train.steps and train.batch must be positive");

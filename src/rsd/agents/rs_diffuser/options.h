@@ -58,6 +58,9 @@ struct PlanOptions {
   std::string risk = "cvar:0.1";      // or "none" for unguided sampling
   int candidates = 1;                 // plans per state, the best by ρ of the final plan is used
   int execute = 1;                    // planned actions executed per plan (open loop) before replanning
+  // Denoiser, guidance and ranking on the fused DiT path (nn/fused_dit.h); false: LibTorch modules.
+  // Same results within float rounding; the fused path is the fast one (docs/results/speed_cpu.md).
+  bool fused = true;
 };
 
 struct RsDiffuserOptions {

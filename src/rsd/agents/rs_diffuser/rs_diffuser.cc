@@ -91,9 +91,13 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
             options.execute);
   plan_options_ = options;
   guide_.reset();
+  fused_planner_.reset();
+  fused_critic_.reset();
+  if (options.fused && nn::FusedDitDenoiser::Supported(*planner_ema_)) fused_planner_.emplace(*planner_ema_);
+  if (options.fused && critic::FusedQuantileCritic::Supported(*critic_)) fused_critic_.emplace(*critic_);
   if (options.risk != "none") {
     const risk::RiskMeasure measure = risk::ParseRisk(options.risk);
-    guide_.emplace(critic_, measure);
+    guide_.emplace(critic_, measure, options.fused);
     rank_measure_ = measure;
   } else {
     rank_measure_ = risk::RiskMeasure(risk::RiskKind::kMean, 0.0);
@@ -107,7 +111,7 @@ void RsDiffuser::SetInferenceSeed(uint64_t seed) {
 at::Tensor RsDiffuser::CriticQuantiles(const at::Tensor& normalized_plans) {
   torch::NoGradGuard no_grad;
   const at::Tensor t = torch::full({normalized_plans.size(0)}, options_.schedule.t_min, torch::kFloat32);
-  return critic_->forward(normalized_plans, t);
+  return fused_critic_ ? fused_critic_->Quantiles(normalized_plans, t) : critic_->forward(normalized_plans, t);
 }
 
 PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
@@ -121,7 +125,7 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
   const at::Tensor repeated = state.repeat_interleave(c, 0);                             // [B·C, D]
 
   diffusion::Denoiser denoiser = [this](const at::Tensor& x, const at::Tensor& t) {
-    return planner_ema_->forward(x, t);
+    return fused_planner_ ? fused_planner_->Forward(x, t) : planner_ema_->forward(x, t);
   };
   diffusion::SamplerCounts sampler_counts;
   diffusion::SamplerOptions sampler = plan_options_.sampler;

@@ -20,6 +20,7 @@
 
 #include "rsd/agents/policy.h"
 #include "rsd/agents/rs_diffuser/options.h"
+#include "rsd/critic/fused_critic.h"
 #include "rsd/critic/quantile_critic.h"
 #include "rsd/critic/risk_guide.h"
 #include "rsd/data/normalizer.h"
@@ -28,6 +29,7 @@
 #include "rsd/diffusion/noise_schedule.h"
 #include "rsd/dynamics/inverse_dynamics.h"
 #include "rsd/nn/dit.h"
+#include "rsd/nn/fused_dit.h"
 
 namespace rsd::agents {
 
@@ -111,6 +113,9 @@ class RsDiffuser : public Policy {
   std::shared_ptr<dynamics::InverseDynamics> invdyn_;
   PlanOptions plan_options_;
   std::optional<critic::RiskGuide> guide_;
+  // The fused inference path (plan.fused): bound to planner_ema_'s and critic_'s own tensors.
+  std::optional<nn::FusedDitDenoiser> fused_planner_;
+  std::optional<critic::FusedQuantileCritic> fused_critic_;
   risk::RiskMeasure rank_measure_{risk::RiskKind::kMean, 0.0};
   at::Generator inference_generator_;
   PlanCounts counts_;
