@@ -25,10 +25,10 @@ FusedQuantileCritic::FusedQuantileCritic(const QuantileCriticImpl& critic)
   // The head is an Mlp with mish between its layers, registered as head.fc0 … head.fcL.
   const auto parameters = critic.named_parameters(true);
   for (int i = 0; parameters.find(fmt::format("head.fc{}.weight", i)) != nullptr; ++i) {
-    head_.push_back(nn::BindLinear(critic, fmt::format("head.fc{}", i)));
+    head_.emplace_back(nn::BindLinear(critic, fmt::format("head.fc{}", i)));
   }
   const int64_t d = trunk_.options().d_model;
-  RSD_CHECK(head_.size() >= 2 && head_.front().in == 2 * d && head_.back().out == quantiles_,
+  RSD_CHECK(head_.size() >= 2 && head_.front().in() == 2 * d && head_.back().out() == quantiles_,
             "fused critic: expected a head from [pooled frames, time embedding] (2·{}) to {} quantiles", d,
             quantiles_);
   head_inputs_.resize(head_.size());
@@ -64,13 +64,13 @@ void FusedQuantileCritic::Forward(const at::Tensor& x, const at::Tensor& t, nn::
     std::copy(c_.data() + b * d, c_.data() + (b + 1) * d, out + d);
   }
   for (size_t i = 0; i + 1 < head_.size(); ++i) {
-    Reserve(head_pre_[i], batch_ * head_[i].out);
-    Reserve(head_inputs_[i + 1], batch_ * head_[i].out);
-    nn::LinearForward(head_inputs_[i].data(), batch_, head_[i], head_pre_[i].data());
-    nn::MishInto(head_pre_[i].data(), head_inputs_[i + 1].data(), batch_ * head_[i].out);
+    Reserve(head_pre_[i], batch_ * head_[i].out());
+    Reserve(head_inputs_[i + 1], batch_ * head_[i].out());
+    head_[i].Forward(head_inputs_[i].data(), batch_, head_pre_[i].data());
+    nn::MishInto(head_pre_[i].data(), head_inputs_[i + 1].data(), batch_ * head_[i].out());
   }
   Reserve(raw_, batch_ * quantiles_);
-  nn::LinearForward(head_inputs_.back().data(), batch_, head_.back(), raw_.data());
+  head_.back().Forward(head_inputs_.back().data(), batch_, raw_.data());
 
   // Ranks: z = sort(raw) per plan when monotone (the gradient of a sort is the permutation).
   order_.resize(static_cast<size_t>(batch_ * quantiles_));
@@ -115,9 +115,9 @@ at::Tensor FusedQuantileCritic::WeightedGradient(const at::Tensor& x, const at::
   // Back through the head: layer L, then mish' and the layers below it, down to the pooled input.
   std::vector<float> grad = grad_raw_;
   for (size_t i = head_.size(); i-- > 0;) {
-    std::vector<float> below(static_cast<size_t>(batch_ * head_[i].in));
-    nn::LinearBackwardInput(grad.data(), batch_, head_[i], below.data());
-    if (i > 0) nn::MishBackwardInto(head_pre_[i - 1].data(), below.data(), below.data(), batch_ * head_[i].in);
+    std::vector<float> below(static_cast<size_t>(batch_ * head_[i].in()));
+    head_[i].BackwardInput(grad.data(), batch_, below.data());
+    if (i > 0) nn::MishBackwardInto(head_pre_[i - 1].data(), below.data(), below.data(), batch_ * head_[i].in());
     grad.swap(below);
   }
   // The pooled half of the head input is the frame mean: each frame gets 1/T of its gradient.

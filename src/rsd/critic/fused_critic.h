@@ -38,7 +38,7 @@ class FusedQuantileCritic {
   bool monotone_;
   int64_t quantiles_;
   nn::FusedDitTrunk trunk_;
-  std::vector<nn::LinearRef> head_;  // fc0 … fcL, mish between them
+  std::vector<nn::PackedLinear> head_;  // fc0 … fcL, mish between them
   int64_t batch_ = 0;
   nn::DitTape tape_;
   std::vector<float> h_, c_, raw_, grad_raw_, grad_h_;

@@ -57,8 +57,8 @@ bool FusedDitTrunk::Supported(const DitTrunkImpl& trunk) { return HasDirectSgemm
 FusedDitTrunk::FusedDitTrunk(const DitTrunkImpl& trunk) : options_(trunk.options()) {
   RSD_CHECK(Supported(trunk), "the fused DiT path needs float32 CPU tensors and a BLAS with cblas_sgemm");
   input_ = BindLinear(trunk, "input");
-  time_fc1_ = BindLinear(trunk, "time.fc1");
-  time_fc2_ = BindLinear(trunk, "time.fc2");
+  time_fc1_ = PackedLinear(BindLinear(trunk, "time.fc1"));
+  time_fc2_ = PackedLinear(BindLinear(trunk, "time.fc2"));
   frequencies_ = BindTensor(trunk, "time.frequencies");
   positions_ = BindTensor(trunk, "positions");
   RSD_CHECK(positions_.size(0) == options_.frames && positions_.size(1) == options_.d_model,
@@ -69,7 +69,8 @@ FusedDitTrunk::FusedDitTrunk(const DitTrunkImpl& trunk) : options_(trunk.options
     blocks_.push_back(Block{PackedLinear(BindLinear(trunk, name + ".attention.qkv")),
                             PackedLinear(BindLinear(trunk, name + ".attention.proj")),
                             PackedLinear(BindLinear(trunk, name + ".fc1")),
-                            PackedLinear(BindLinear(trunk, name + ".fc2")), BindLinear(trunk, name + ".modulation")});
+                            PackedLinear(BindLinear(trunk, name + ".fc2")),
+                            PackedLinear(BindLinear(trunk, name + ".modulation"))});
   }
 }
 
@@ -78,7 +79,7 @@ void FusedDitTrunk::TimeEmbedding(const float* t, int64_t batch, float* c) {
   const int64_t nf = frequencies_.size(0);
   const float* f = frequencies_.data_ptr<float>();
   Reserve(time_features_, batch * 2 * nf);
-  Reserve(time_hidden_, batch * time_fc1_.out);
+  Reserve(time_hidden_, batch * time_fc1_.out());
   constexpr auto kTwoPi = static_cast<float>(2.0 * M_PI);
   for (int64_t b = 0; b < batch; ++b) {
     const float scaled = t[b] * kTwoPi;
@@ -88,9 +89,9 @@ void FusedDitTrunk::TimeEmbedding(const float* t, int64_t batch, float* c) {
       time_features_[b * 2 * nf + nf + j] = std::sin(arg);
     }
   }
-  LinearForward(time_features_.data(), batch, time_fc1_, time_hidden_.data());
-  MishInto(time_hidden_.data(), time_hidden_.data(), batch * time_fc1_.out);
-  LinearForward(time_hidden_.data(), batch, time_fc2_, c);
+  time_fc1_.Forward(time_features_.data(), batch, time_hidden_.data());
+  MishInto(time_hidden_.data(), time_hidden_.data(), batch * time_fc1_.out());
+  time_fc2_.Forward(time_hidden_.data(), batch, c);
 }
 
 void FusedDitTrunk::Forward(const float* x, const float* t, int64_t batch, float* h, float* c, DitTape* tape) {
@@ -129,7 +130,7 @@ void FusedDitTrunk::BlockForward(Block& block, int64_t batch, const float* c_sil
   Reserve(activated_, rows * width);
 
   float* m = tape.modulation.data();  // chunks of d: shift_a, scale_a, gate_a, shift_m, scale_m, gate_m
-  LinearForward(c_silu, batch, block.modulation, m);
+  block.modulation.Forward(c_silu, batch, m);
   const int64_t stride = 6 * d;
 
   // Attention branch: h += gate_a ⊙ proj(attention(LN(h)·(1 + scale_a) + shift_a)).
@@ -229,8 +230,8 @@ bool FusedDitDenoiser::Supported(const DitDenoiserImpl& denoiser) {
 }
 
 FusedDitDenoiser::FusedDitDenoiser(const DitDenoiserImpl& denoiser) : trunk_(*denoiser.trunk()) {
-  final_modulation_ = BindLinear(denoiser, "final.modulation");
-  final_output_ = BindLinear(denoiser, "final.output");
+  final_modulation_ = PackedLinear(BindLinear(denoiser, "final.modulation"));
+  final_output_ = PackedLinear(BindLinear(denoiser, "final.output"));
 }
 
 at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t) {
@@ -252,12 +253,12 @@ at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t) {
 
   // DitFinalLayer: output(LN(h)·(1 + scale) + shift), (shift, scale) = modulation(silu(c)).
   SiluInto(c_.data(), c_silu_.data(), batch * d);
-  LinearForward(c_silu_.data(), batch, final_modulation_, modulation_.data());
+  final_modulation_.Forward(c_silu_.data(), batch, modulation_.data());
   LayerNormRows(h_.data(), rows, d, normed_.data(), rstd_.data());
   ModulateRows(normed_.data(), modulation_.data(), modulation_.data() + d, 2 * d, batch, o.frames, d,
                normed_.data());
   at::Tensor eps = torch::empty({batch, o.frames, o.in_dim}, torch::kFloat32);
-  LinearForward(normed_.data(), rows, final_output_, eps.data_ptr<float>());
+  final_output_.Forward(normed_.data(), rows, eps.data_ptr<float>());
   return eps;
 }
 

@@ -52,15 +52,15 @@ class FusedDitTrunk {
 
  private:
   struct Block {
-    PackedLinear qkv, proj, fc1, fc2;  // the per-frame products: packed weights (nn/packed_linear.h)
-    LinearRef modulation;              // one row per plan: plain sgemm
+    PackedLinear qkv, proj, fc1, fc2, modulation;  // packed weights (nn/packed_linear.h)
   };
   void TimeEmbedding(const float* t, int64_t batch, float* c);
   void BlockForward(Block& block, int64_t batch, const float* c_silu, float* h, DitTape::Block& tape);
   void BlockBackward(Block& block, int64_t batch, const DitTape::Block& tape, float* dh);
 
   DitOptions options_;
-  LinearRef input_, time_fc1_, time_fc2_;
+  LinearRef input_;  // in_dim wide: too narrow to pack
+  PackedLinear time_fc1_, time_fc2_;
   at::Tensor frequencies_, positions_;
   std::vector<Block> blocks_;
   DitTape scratch_tape_;
@@ -79,7 +79,7 @@ class FusedDitDenoiser {
 
  private:
   FusedDitTrunk trunk_;
-  LinearRef final_modulation_, final_output_;
+  PackedLinear final_modulation_, final_output_;
   std::vector<float> h_, c_, c_silu_, modulation_, normed_, rstd_;
 };
 
