@@ -14,6 +14,7 @@
 #include "rsd/critic/risk_guide.h"
 #include "rsd/nn/dit.h"
 #include "rsd/nn/fused_dit.h"
+#include "rsd/nn/packed_linear.h"
 #include "rsd/risk/risk_measure.h"
 #include "test_util.h"
 
@@ -21,6 +22,26 @@ namespace rsd::nn {
 namespace {
 
 constexpr double kRelativeTolerance = 2e-5;
+
+// Each test runs once per packed-product kernel this CPU has (nn/packed_linear.h), so the AVX2
+// kernel is checked on an AVX-512 machine too; the kernel in use is restored afterwards.
+class PerKernel {
+ public:
+  PerKernel() : saved_(ActivePackedKernel()) {}
+  ~PerKernel() { SetPackedKernel(saved_); }
+  template <typename Body>
+  void Run(const Body& body) {
+    for (const PackedKernel kernel : {PackedKernel::kAvx512, PackedKernel::kAvx2, PackedKernel::kBlas}) {
+      if (!PackedKernelSupported(kernel)) continue;
+      SetPackedKernel(kernel);
+      SCOPED_TRACE(PackedKernelName(kernel));
+      body();
+    }
+  }
+
+ private:
+  PackedKernel saved_;
+};
 
 // Every parameter redrawn at a scale where each layer matters: the zero-initialised adaLN gates
 // and output layers would otherwise hide most of the network.
@@ -46,53 +67,59 @@ DitOptions SmallDit(int64_t in_dim, int64_t frames) {
 
 TEST(FusedDit, DenoiserMatchesTheModule) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  torch::manual_seed(0);
-  DitDenoiser denoiser(SmallDit(3, 9));
-  RandomizeWeights(*denoiser, 0.2);
-  ASSERT_TRUE(FusedDitDenoiser::Supported(*denoiser));
-  FusedDitDenoiser fused(*denoiser);
-  const at::Tensor x = torch::randn({5, 9, 3});
-  const at::Tensor t = torch::rand({5});  // a different diffusion time per plan
-  torch::NoGradGuard no_grad;
-  const at::Tensor expected = denoiser->forward(x, t);
-  EXPECT_LT(RelativeError(fused.Forward(x, t), expected), kRelativeTolerance);
-  // Batch sizes change between calls (buffers grow and are reused); a smaller one after a larger.
-  EXPECT_LT(RelativeError(fused.Forward(x.narrow(0, 1, 2), t.narrow(0, 1, 2)), expected.narrow(0, 1, 2)),
-            kRelativeTolerance);
+  PerKernel().Run([&] {
+    torch::manual_seed(0);
+    DitDenoiser denoiser(SmallDit(3, 9));
+    RandomizeWeights(*denoiser, 0.2);
+    ASSERT_TRUE(FusedDitDenoiser::Supported(*denoiser));
+    FusedDitDenoiser fused(*denoiser);
+    const at::Tensor x = torch::randn({5, 9, 3});
+    const at::Tensor t = torch::rand({5});  // a different diffusion time per plan
+    torch::NoGradGuard no_grad;
+    const at::Tensor expected = denoiser->forward(x, t);
+    EXPECT_LT(RelativeError(fused.Forward(x, t), expected), kRelativeTolerance);
+    // Batch sizes change between calls (buffers grow and are reused); a smaller one after a larger.
+    EXPECT_LT(RelativeError(fused.Forward(x.narrow(0, 1, 2), t.narrow(0, 1, 2)), expected.narrow(0, 1, 2)),
+              kRelativeTolerance);
+  });
 }
 
 TEST(FusedDit, FollowsInPlaceWeightUpdates) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  torch::manual_seed(1);
-  DitDenoiser denoiser(SmallDit(2, 5));
-  RandomizeWeights(*denoiser, 0.2);
-  FusedDitDenoiser fused(*denoiser);  // bound, and its weights packed, before they change
-  const at::Tensor x = torch::randn({3, 5, 2});
-  const at::Tensor t = torch::rand({3});
-  torch::NoGradGuard no_grad;
-  const at::Tensor before = fused.Forward(x, t);
-  RandomizeWeights(*denoiser, 0.2);  // in place, like an optimizer step or EMA update
-  const at::Tensor expected = denoiser->forward(x, t);
-  ASSERT_GT(RelativeError(before, expected), 0.1);  // the update changed the function
-  ASSERT_GT(expected.abs().max().item<double>(), 1e-3);  // the randomised output layer is live
-  EXPECT_LT(RelativeError(fused.Forward(x, t), expected), kRelativeTolerance);
+  PerKernel().Run([&] {
+    torch::manual_seed(1);
+    DitDenoiser denoiser(SmallDit(2, 5));
+    RandomizeWeights(*denoiser, 0.2);
+    FusedDitDenoiser fused(*denoiser);  // bound, and its weights packed, before they change
+    const at::Tensor x = torch::randn({3, 5, 2});
+    const at::Tensor t = torch::rand({3});
+    torch::NoGradGuard no_grad;
+    const at::Tensor before = fused.Forward(x, t);
+    RandomizeWeights(*denoiser, 0.2);  // in place, like an optimizer step or EMA update
+    const at::Tensor expected = denoiser->forward(x, t);
+    ASSERT_GT(RelativeError(before, expected), 0.1);  // the update changed the function
+    ASSERT_GT(expected.abs().max().item<double>(), 1e-3);  // the randomised output layer is live
+    EXPECT_LT(RelativeError(fused.Forward(x, t), expected), kRelativeTolerance);
+  });
 }
 
 TEST(FusedDit, ProductionShapeDenoiserMatches) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  // The benchmark's shape (d_model 256, 8 heads, 33 frames): leading dimensions and head offsets
-  // that the small networks above do not exercise.
-  torch::manual_seed(2);
-  DitOptions o;
-  o.in_dim = 4;
-  o.frames = 33;
-  DitDenoiser denoiser(o);
-  RandomizeWeights(*denoiser, 0.05);
-  FusedDitDenoiser fused(*denoiser);
-  const at::Tensor x = torch::randn({2, 33, 4});
-  const at::Tensor t = torch::rand({2});
-  torch::NoGradGuard no_grad;
-  EXPECT_LT(RelativeError(fused.Forward(x, t), denoiser->forward(x, t)), kRelativeTolerance);
+  PerKernel().Run([&] {
+    // The benchmark's shape (d_model 256, 8 heads, 33 frames): leading dimensions and head offsets
+    // that the small networks above do not exercise.
+    torch::manual_seed(2);
+    DitOptions o;
+    o.in_dim = 4;
+    o.frames = 33;
+    DitDenoiser denoiser(o);
+    RandomizeWeights(*denoiser, 0.05);
+    FusedDitDenoiser fused(*denoiser);
+    const at::Tensor x = torch::randn({2, 33, 4});
+    const at::Tensor t = torch::rand({2});
+    torch::NoGradGuard no_grad;
+    EXPECT_LT(RelativeError(fused.Forward(x, t), denoiser->forward(x, t)), kRelativeTolerance);
+  });
 }
 
 critic::QuantileCriticOptions SmallCritic(bool monotone) {
@@ -106,77 +133,83 @@ critic::QuantileCriticOptions SmallCritic(bool monotone) {
 
 TEST(FusedCritic, QuantilesMatchTheModuleSortedOrNot) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  for (const bool monotone : {true, false}) {
-    torch::manual_seed(3);
-    critic::QuantileCritic module(SmallCritic(monotone));
-    RandomizeWeights(*module, 0.2);
-    critic::FusedQuantileCritic fused(*module);
-    const at::Tensor x = torch::randn({6, 7, 3});
-    const at::Tensor t = torch::rand({6});
-    torch::NoGradGuard no_grad;
-    const at::Tensor expected = module->forward(x, t);
-    EXPECT_LT(RelativeError(fused.Quantiles(x, t), expected), kRelativeTolerance) << "monotone " << monotone;
-  }
+  PerKernel().Run([&] {
+    for (const bool monotone : {true, false}) {
+      torch::manual_seed(3);
+      critic::QuantileCritic module(SmallCritic(monotone));
+      RandomizeWeights(*module, 0.2);
+      critic::FusedQuantileCritic fused(*module);
+      const at::Tensor x = torch::randn({6, 7, 3});
+      const at::Tensor t = torch::rand({6});
+      torch::NoGradGuard no_grad;
+      const at::Tensor expected = module->forward(x, t);
+      EXPECT_LT(RelativeError(fused.Quantiles(x, t), expected), kRelativeTolerance) << "monotone " << monotone;
+    }
+  });
 }
 
 // The guide's gradient ∇_x ρ through the hand-written backward against autograd's, for a tail
 // measure (a few quantiles carry all the weight: exercises the sort's permutation) and the mean.
 TEST(FusedCritic, RiskGradientMatchesAutograd) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  torch::manual_seed(4);
-  critic::QuantileCritic module(SmallCritic(true));
-  RandomizeWeights(*module, 0.2);
-  const at::Tensor x = torch::randn({4, 7, 3});
-  const at::Tensor t = torch::rand({4});
-  for (const char* spec : {"cvar:0.1", "mean", "upper:0.25"}) {
-    critic::RiskGuide plain(module, risk::ParseRisk(spec), /*fused=*/false);
-    critic::RiskGuide fused(module, risk::ParseRisk(spec), /*fused=*/true);
-    ASSERT_FALSE(plain.fused());
-    ASSERT_TRUE(fused.fused());
-    const at::Tensor expected = plain.Gradient(x, t);
-    const at::Tensor got = fused.Gradient(x, t);
-    ASSERT_GT(expected.abs().max().item<double>(), 1e-4) << spec;
-    EXPECT_LT(RelativeError(got, expected), kRelativeTolerance) << spec;
-    EXPECT_TRUE(torch::equal(got.select(1, 0), torch::zeros({4, 3}))) << spec << ": frame 0 is the condition";
-    EXPECT_LT(RelativeError(fused.Objective(x, t), plain.Objective(x, t)), kRelativeTolerance) << spec;
-  }
-  for (const auto& p : module->parameters()) EXPECT_FALSE(p.grad().defined());
+  PerKernel().Run([&] {
+    torch::manual_seed(4);
+    critic::QuantileCritic module(SmallCritic(true));
+    RandomizeWeights(*module, 0.2);
+    const at::Tensor x = torch::randn({4, 7, 3});
+    const at::Tensor t = torch::rand({4});
+    for (const char* spec : {"cvar:0.1", "mean", "upper:0.25"}) {
+      critic::RiskGuide plain(module, risk::ParseRisk(spec), /*fused=*/false);
+      critic::RiskGuide fused(module, risk::ParseRisk(spec), /*fused=*/true);
+      ASSERT_FALSE(plain.fused());
+      ASSERT_TRUE(fused.fused());
+      const at::Tensor expected = plain.Gradient(x, t);
+      const at::Tensor got = fused.Gradient(x, t);
+      ASSERT_GT(expected.abs().max().item<double>(), 1e-4) << spec;
+      EXPECT_LT(RelativeError(got, expected), kRelativeTolerance) << spec;
+      EXPECT_TRUE(torch::equal(got.select(1, 0), torch::zeros({4, 3}))) << spec << ": frame 0 is the condition";
+      EXPECT_LT(RelativeError(fused.Objective(x, t), plain.Objective(x, t)), kRelativeTolerance) << spec;
+    }
+    for (const auto& p : module->parameters()) EXPECT_FALSE(p.grad().defined());
+  });
 }
 
 // A whole guided decision, fused against plain, from the same seed: the plans (20 DDIM steps, the
 // rounding differences compounding through them), the critic's quantiles and the actions.
 TEST(FusedPlanning, GuidedDecisionMatchesThePlainPath) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
-  agents::ModelOptions mo;
-  mo.horizon = 8;
-  mo.planner_d_model = mo.critic_d_model = 32;
-  mo.planner_heads = mo.critic_heads = 4;
-  mo.critic_depth = 1;
-  mo.quantiles = 16;
-  agents::TaskShape shape{3, 2, -1.0, 1.0,
-                          data::Normalizer(std::vector<float>(3, 0.0F), std::vector<float>(3, 1.0F)),
-                          data::ReturnScale{-10, 0}};
-  agents::RsDiffuser model(mo, shape, 7);
-  torch::manual_seed(5);
-  RandomizeWeights(*model.planner_ema(), 0.1);
-  RandomizeWeights(*model.critic(), 0.2);
-  const at::Tensor obs = torch::randn({3, 3});
+  PerKernel().Run([&] {
+    agents::ModelOptions mo;
+    mo.horizon = 8;
+    mo.planner_d_model = mo.critic_d_model = 32;
+    mo.planner_heads = mo.critic_heads = 4;
+    mo.critic_depth = 1;
+    mo.quantiles = 16;
+    agents::TaskShape shape{3, 2, -1.0, 1.0,
+                            data::Normalizer(std::vector<float>(3, 0.0F), std::vector<float>(3, 1.0F)),
+                            data::ReturnScale{-10, 0}};
+    agents::RsDiffuser model(mo, shape, 7);
+    torch::manual_seed(5);
+    RandomizeWeights(*model.planner_ema(), 0.1);
+    RandomizeWeights(*model.critic(), 0.2);
+    const at::Tensor obs = torch::randn({3, 3});
 
-  const auto plan = [&](bool fused) {
-    agents::PlanOptions po;
-    po.risk = "cvar:0.1";
-    po.sampler.guide_scale = 0.5;
-    po.candidates = 2;
-    po.fused = fused;
-    model.SetPlanOptions(po);
-    model.SetInferenceSeed(11);
-    return model.Plan(obs);
-  };
-  const agents::PlanResult plain = plan(false);
-  const agents::PlanResult fused = plan(true);
-  EXPECT_LT(RelativeError(fused.plans, plain.plans), 1e-4);
-  EXPECT_LT(RelativeError(fused.quantiles, plain.quantiles), 1e-4);
-  EXPECT_LT(RelativeError(fused.actions, plain.actions), 1e-4);
+    const auto plan = [&](bool fused) {
+      agents::PlanOptions po;
+      po.risk = "cvar:0.1";
+      po.sampler.guide_scale = 0.5;
+      po.candidates = 2;
+      po.fused = fused;
+      model.SetPlanOptions(po);
+      model.SetInferenceSeed(11);
+      return model.Plan(obs);
+    };
+    const agents::PlanResult plain = plan(false);
+    const agents::PlanResult fused = plan(true);
+    EXPECT_LT(RelativeError(fused.plans, plain.plans), 1e-4);
+    EXPECT_LT(RelativeError(fused.quantiles, plain.quantiles), 1e-4);
+    EXPECT_LT(RelativeError(fused.actions, plain.actions), 1e-4);
+  });
 }
 
 }  // namespace

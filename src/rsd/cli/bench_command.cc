@@ -17,6 +17,7 @@
 
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/cli/commands.h"
+#include "rsd/nn/packed_linear.h"
 #include "rsd/core/error.h"
 #include "rsd/critic/quantile_critic.h"
 #include "rsd/critic/risk_guide.h"
@@ -209,10 +210,12 @@ nlohmann::json RunBench(const BenchArgs& a) {
     agents::PlanOptions po;
     po.risk = "cvar:0.1";
     po.sampler.guide_scale = 1.0;
-    RSD_CHECK(a.kernels == "fused" || a.kernels == "libtorch", "--kernels '{}' is unknown; use fused or libtorch",
-              a.kernels);
-    po.fused = a.kernels == "fused";
+    RSD_CHECK(a.kernels == "fused" || a.kernels == "fused-avx2" || a.kernels == "libtorch",
+              "--kernels '{}' is unknown; use fused, fused-avx2 or libtorch", a.kernels);
+    po.fused = a.kernels != "libtorch";
+    if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
     out["kernels"] = a.kernels;
+    if (po.fused) out["packed_kernel"] = nn::PackedKernelName(nn::ActivePackedKernel());
     model.SetPlanOptions(po);
     if (a.what == "plan") {
       const at::Tensor obs = torch::rand({a.plans, a.obs_dim});
@@ -247,7 +250,9 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--env", a->env, "with --what env: the environment")->default_val("risky-hopper");
   cmd->add_option("--copies", a->copies, "with --what env: VectorEnv copies")->default_val(16);
   cmd->add_option("--threads", a->threads, "intra-op threads")->default_val(1);
-  cmd->add_option("--kernels", a->kernels, "with --what plan|eval: fused (the default) or libtorch")
+  cmd->add_option("--kernels", a->kernels,
+                  "with --what plan|eval: fused (the default: the best packed kernel this CPU runs), "
+                  "fused-avx2, or libtorch (the modules, autograd for guidance)")
       ->default_val("fused");
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);

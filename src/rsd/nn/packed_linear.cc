@@ -3,121 +3,226 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <atomic>
+#include <type_traits>
+#include <utility>
+
+#include "rsd/core/error.h"
 
 namespace rsd::nn {
 namespace {
 
-constexpr int64_t kPanel = 16;  // columns per panel: two 8-float AVX registers
-constexpr int kTileRows = 6;    // rows per tile: 6 × 2 accumulators + 2 panel loads + 1 broadcast ≤ 16 registers
+// Tiles: R rows × 2 vector registers of columns, the accumulators named variables rather than an
+// array — GCC keeps an array of vectors in memory and stores all of it on every k step, which
+// halved the AVX2 kernel's rate (56 against OpenBLAS's 68 GFLOP/s at 33 rows; 90–100 named).
+//   AVX2:    16-column panels, 6-row tiles: 12 accumulators + 2 panel loads + 1 broadcast ≤ 16 registers.
+//   AVX-512: 32-column panels, 11-row tiles: 22 accumulators + 3 ≤ 32 registers, and a plan's
+//            33 frames are exactly three tiles.
+constexpr int64_t kAvx2Panel = 16;
+constexpr int kAvx2TileRows = 6;
+constexpr int64_t kAvx512Panel = 32;
+constexpr int kAvx512TileRows = 11;
 
-// One tile: C[R, 16] = A[R, k]·panel[k, 16] (+ bias[16]). The accumulators are named variables,
-// not an array: GCC keeps an array of __m256 in memory and stores all of it on every k step, which
-// halved this kernel's rate (measured: 56 against OpenBLAS's 68 GFLOP/s at 33 rows).
+#define RSD_FOR_ROWS(M) M(0) M(1) M(2) M(3) M(4) M(5) M(6) M(7) M(8) M(9) M(10)
+
+// C[R, 16] = A[R, k]·panel[k, 16] (+ bias[16]).
 template <int R>
-__attribute__((target("avx2,fma"))) inline void Tile(const float* a, int64_t lda, const float* panel, int64_t k,
-                                                      const float* bias, float* c, int64_t ldc) {
-  static_assert(R >= 1 && R <= kTileRows);
+__attribute__((target("avx2,fma"))) inline void TileAvx2(const float* a, int64_t lda, const float* panel,
+                                                          int64_t k, const float* bias, float* c, int64_t ldc) {
+  static_assert(R >= 1 && R <= kAvx2TileRows);
   const __m256 init0 = bias != nullptr ? _mm256_loadu_ps(bias) : _mm256_setzero_ps();
   const __m256 init1 = bias != nullptr ? _mm256_loadu_ps(bias + 8) : _mm256_setzero_ps();
-  __m256 c00 = init0, c01 = init1, c10 = init0, c11 = init1, c20 = init0, c21 = init1;
-  __m256 c30 = init0, c31 = init1, c40 = init0, c41 = init1, c50 = init0, c51 = init1;
-#define RSD_TILE_ROW(r)                                           \
-  if constexpr (R > (r)) {                                        \
-    const __m256 av = _mm256_broadcast_ss(a + (r) * lda + p);     \
-    c##r##0 = _mm256_fmadd_ps(av, b0, c##r##0);                   \
-    c##r##1 = _mm256_fmadd_ps(av, b1, c##r##1);                   \
-  }
+#define RSD_DECLARE(r) [[maybe_unused]] __m256 c##r##0 = init0, c##r##1 = init1;
+  RSD_FOR_ROWS(RSD_DECLARE)
+#undef RSD_DECLARE
   for (int64_t p = 0; p < k; ++p) {
-    const __m256 b0 = _mm256_loadu_ps(panel + p * kPanel);
-    const __m256 b1 = _mm256_loadu_ps(panel + p * kPanel + 8);
-    RSD_TILE_ROW(0) RSD_TILE_ROW(1) RSD_TILE_ROW(2) RSD_TILE_ROW(3) RSD_TILE_ROW(4) RSD_TILE_ROW(5)
+    const __m256 b0 = _mm256_loadu_ps(panel + p * kAvx2Panel);
+    const __m256 b1 = _mm256_loadu_ps(panel + p * kAvx2Panel + 8);
+#define RSD_ROW(r)                                            \
+  if constexpr (R > (r)) {                                    \
+    const __m256 av = _mm256_broadcast_ss(a + (r) * lda + p); \
+    c##r##0 = _mm256_fmadd_ps(av, b0, c##r##0);               \
+    c##r##1 = _mm256_fmadd_ps(av, b1, c##r##1);               \
   }
-#undef RSD_TILE_ROW
-#define RSD_STORE_ROW(r)                                          \
-  if constexpr (R > (r)) {                                        \
-    _mm256_storeu_ps(c + (r) * ldc, c##r##0);                     \
-    _mm256_storeu_ps(c + (r) * ldc + 8, c##r##1);                 \
+    RSD_FOR_ROWS(RSD_ROW)
+#undef RSD_ROW
   }
-  RSD_STORE_ROW(0) RSD_STORE_ROW(1) RSD_STORE_ROW(2) RSD_STORE_ROW(3) RSD_STORE_ROW(4) RSD_STORE_ROW(5)
-#undef RSD_STORE_ROW
+#define RSD_STORE(r)                              \
+  if constexpr (R > (r)) {                        \
+    _mm256_storeu_ps(c + (r) * ldc, c##r##0);     \
+    _mm256_storeu_ps(c + (r) * ldc + 8, c##r##1); \
+  }
+  RSD_FOR_ROWS(RSD_STORE)
+#undef RSD_STORE
 }
 
-// C[rows, n] = A[rows, k]·B[k, n] (+ bias) with B packed as [n / 16][k][16]. Each panel (k·64
-// bytes) stays in cache while the row tiles of one chunk pass over it; chunks of kChunkRows rows
-// keep that part of A in cache across the panels.
-__attribute__((target("avx2,fma"))) void PackedGemmRows(const float* a, int64_t rows, int64_t k,
-                                                        const float* panels, int64_t n, const float* bias,
-                                                        float* c) {
-  for (int64_t q = 0; q < n / kPanel; ++q) {
-    const float* panel = panels + q * k * kPanel;
-    const float* b = bias != nullptr ? bias + q * kPanel : nullptr;
-    float* cq = c + q * kPanel;
-    int64_t r = 0;
-    for (; r + kTileRows <= rows; r += kTileRows) Tile<kTileRows>(a + r * k, k, panel, k, b, cq + r * n, n);
-    switch (rows - r) {
-      case 5: Tile<5>(a + r * k, k, panel, k, b, cq + r * n, n); break;
-      case 4: Tile<4>(a + r * k, k, panel, k, b, cq + r * n, n); break;
-      case 3: Tile<3>(a + r * k, k, panel, k, b, cq + r * n, n); break;
-      case 2: Tile<2>(a + r * k, k, panel, k, b, cq + r * n, n); break;
-      case 1: Tile<1>(a + r * k, k, panel, k, b, cq + r * n, n); break;
-      default: break;
+// C[R, 32] = A[R, k]·panel[k, 32] (+ bias[32]).
+template <int R>
+__attribute__((target("avx512f"))) inline void TileAvx512(const float* a, int64_t lda, const float* panel,
+                                                           int64_t k, const float* bias, float* c, int64_t ldc) {
+  static_assert(R >= 1 && R <= kAvx512TileRows);
+  const __m512 init0 = bias != nullptr ? _mm512_loadu_ps(bias) : _mm512_setzero_ps();
+  const __m512 init1 = bias != nullptr ? _mm512_loadu_ps(bias + 16) : _mm512_setzero_ps();
+#define RSD_DECLARE(r) [[maybe_unused]] __m512 c##r##0 = init0, c##r##1 = init1;
+  RSD_FOR_ROWS(RSD_DECLARE)
+#undef RSD_DECLARE
+  for (int64_t p = 0; p < k; ++p) {
+    const __m512 b0 = _mm512_loadu_ps(panel + p * kAvx512Panel);
+    const __m512 b1 = _mm512_loadu_ps(panel + p * kAvx512Panel + 16);
+#define RSD_ROW(r)                                          \
+  if constexpr (R > (r)) {                                  \
+    const __m512 av = _mm512_set1_ps(a[(r) * lda + p]);     \
+    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);             \
+    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);             \
+  }
+    RSD_FOR_ROWS(RSD_ROW)
+#undef RSD_ROW
+  }
+#define RSD_STORE(r)                               \
+  if constexpr (R > (r)) {                         \
+    _mm512_storeu_ps(c + (r) * ldc, c##r##0);      \
+    _mm512_storeu_ps(c + (r) * ldc + 16, c##r##1); \
+  }
+  RSD_FOR_ROWS(RSD_STORE)
+#undef RSD_STORE
+}
+
+#undef RSD_FOR_ROWS
+
+// Rows in a chunk: that part of A stays in cache while every panel passes over it.
+constexpr int64_t kChunkRows = 66;
+
+template <int... I, typename TileFn, typename... Args>
+void TileRemainder(int rows, std::integer_sequence<int, I...> /*unused*/, const TileFn& tile, Args... args) {
+  ((rows == I + 1 ? tile(std::integral_constant<int, I + 1>{}, args...) : void()), ...);
+}
+
+// C[rows, n] = A[rows, k]·B[k, n] (+ bias), B packed as [n / panel][k][panel].
+template <int64_t kPanel, int kTileRows, typename TileFn>
+void PackedGemm(const float* a, int64_t rows, int64_t k, const float* panels, int64_t n, const float* bias,
+                float* c, const TileFn& tile) {
+  for (int64_t r0 = 0; r0 < rows; r0 += kChunkRows) {
+    const int64_t r1 = std::min(rows, r0 + kChunkRows);
+    for (int64_t q = 0; q < n / kPanel; ++q) {
+      const float* panel = panels + q * k * kPanel;
+      const float* b = bias != nullptr ? bias + q * kPanel : nullptr;
+      int64_t r = r0;
+      for (; r + kTileRows <= r1; r += kTileRows) {
+        tile(std::integral_constant<int, kTileRows>{}, a + r * k, k, panel, b, c + r * n + q * kPanel, n);
+      }
+      // Remainder rows: one tile of the rows left (templates need a constant; dispatch over them).
+      TileRemainder(static_cast<int>(r1 - r), std::make_integer_sequence<int, kTileRows - 1>{}, tile,
+                    a + r * k, k, panel, b, c + r * n + q * kPanel, n);
     }
   }
 }
 
-constexpr int64_t kChunkRows = 8 * kTileRows;
+__attribute__((target("avx2,fma"))) void PackedGemmAvx2(const float* a, int64_t rows, int64_t k,
+                                                        const float* panels, int64_t n, const float* bias,
+                                                        float* c) {
+  PackedGemm<kAvx2Panel, kAvx2TileRows>(
+      a, rows, k, panels, n, bias, c,
+      [](auto r, const float* ta, int64_t lda, const float* panel, const float* b, float* tc, int64_t ldc)
+          __attribute__((target("avx2,fma"))) { TileAvx2<decltype(r)::value>(ta, lda, panel, lda, b, tc, ldc); });
+}
 
-void PackedGemm(const float* a, int64_t rows, int64_t k, const float* panels, int64_t n, const float* bias,
-                float* c) {
-  for (int64_t r = 0; r < rows; r += kChunkRows) {
-    PackedGemmRows(a + r * k, std::min(kChunkRows, rows - r), k, panels, n, bias, c + r * n);
-  }
+__attribute__((target("avx512f"))) void PackedGemmAvx512(const float* a, int64_t rows, int64_t k,
+                                                         const float* panels, int64_t n, const float* bias,
+                                                         float* c) {
+  PackedGemm<kAvx512Panel, kAvx512TileRows>(
+      a, rows, k, panels, n, bias, c,
+      [](auto r, const float* ta, int64_t lda, const float* panel, const float* b, float* tc, int64_t ldc)
+          __attribute__((target("avx512f"))) { TileAvx512<decltype(r)::value>(ta, lda, panel, lda, b, tc, ldc); });
+}
+
+PackedKernel DetectKernel() {
+  if (__builtin_cpu_supports("avx512f")) return PackedKernel::kAvx512;
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return PackedKernel::kAvx2;
+  return PackedKernel::kBlas;
+}
+
+std::atomic<PackedKernel> g_kernel{DetectKernel()};
+
+int64_t PanelWidth(PackedKernel kernel) {
+  return kernel == PackedKernel::kAvx512 ? kAvx512Panel : kernel == PackedKernel::kAvx2 ? kAvx2Panel : 0;
 }
 
 }  // namespace
 
-bool PackedLinear::KernelAvailable() {
-  static const bool available = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return available;
+PackedKernel ActivePackedKernel() { return g_kernel.load(); }
+
+bool PackedKernelSupported(PackedKernel kernel) {
+  switch (kernel) {
+    case PackedKernel::kAvx512: return DetectKernel() == PackedKernel::kAvx512;
+    case PackedKernel::kAvx2: return DetectKernel() != PackedKernel::kBlas;
+    case PackedKernel::kBlas: return true;
+  }
+  return false;
 }
 
-void PackedLinear::Refresh(Packing& packing, bool transpose) {
+void SetPackedKernel(PackedKernel kernel) {
+  RSD_CHECK(PackedKernelSupported(kernel), "this CPU cannot run the {} kernel", PackedKernelName(kernel));
+  g_kernel.store(kernel);
+}
+
+const char* PackedKernelName(PackedKernel kernel) {
+  switch (kernel) {
+    case PackedKernel::kAvx512: return "avx512";
+    case PackedKernel::kAvx2: return "avx2";
+    case PackedKernel::kBlas: return "blas";
+  }
+  return "?";
+}
+
+void PackedLinear::Refresh(Packing& packing, bool transpose, int64_t panel) {
   const at::Tensor& w = layer_.weight;
-  if (packing.version == w._version() && packing.storage == w.data_ptr()) return;
+  if (packing.version == w._version() && packing.storage == w.data_ptr() && packing.panel == panel) return;
   const int64_t out = layer_.out, in = layer_.in;
   // B[k, n]: Wᵀ (k = in, n = out) for the forward, W (k = out, n = in) for the input gradient.
   const int64_t k = transpose ? in : out, n = transpose ? out : in;
   packing.panels.resize(static_cast<size_t>(k * n));
   const float* src = w.data_ptr<float>();
-  for (int64_t q = 0; q < n / kPanel; ++q) {
-    float* panel = packing.panels.data() + q * k * kPanel;
+  for (int64_t q = 0; q < n / panel; ++q) {
+    float* dst = packing.panels.data() + q * k * panel;
     for (int64_t p = 0; p < k; ++p) {
-      for (int64_t col = 0; col < kPanel; ++col) {
-        const int64_t j = q * kPanel + col;
-        panel[p * kPanel + col] = transpose ? src[j * in + p] : src[p * in + j];
+      for (int64_t col = 0; col < panel; ++col) {
+        const int64_t j = q * panel + col;
+        dst[p * panel + col] = transpose ? src[j * in + p] : src[p * in + j];
       }
     }
   }
   packing.version = w._version();
   packing.storage = w.data_ptr();
+  packing.panel = panel;
 }
 
-void PackedLinear::Forward(const float* x, int64_t rows, float* y) {
-  if (!KernelAvailable() || layer_.out % kPanel != 0) {
-    LinearForward(x, rows, layer_, y);
+void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
+  PackedKernel kernel = g_kernel.load();
+  const int64_t n = transpose ? layer_.out : layer_.in;
+  // AVX-512 panels are 32 wide; a width that is only a multiple of 16 takes the AVX2 kernel.
+  if (kernel == PackedKernel::kAvx512 && n % kAvx512Panel != 0) kernel = PackedKernel::kAvx2;
+  if (kernel == PackedKernel::kBlas || n % kAvx2Panel != 0) {
+    if (transpose) {
+      LinearForward(a, rows, layer_, c);
+    } else {
+      LinearBackwardInput(a, rows, layer_, c);
+    }
     return;
   }
-  Refresh(forward_, /*transpose=*/true);
-  PackedGemm(x, rows, layer_.in, forward_.panels.data(), layer_.out, layer_.bias.data_ptr<float>(), y);
+  Refresh(packing, transpose, PanelWidth(kernel));
+  const int64_t k = transpose ? layer_.in : layer_.out;
+  const float* bias = transpose ? layer_.bias.data_ptr<float>() : nullptr;
+  if (kernel == PackedKernel::kAvx512) {
+    PackedGemmAvx512(a, rows, k, packing.panels.data(), n, bias, c);
+  } else {
+    PackedGemmAvx2(a, rows, k, packing.panels.data(), n, bias, c);
+  }
 }
+
+void PackedLinear::Forward(const float* x, int64_t rows, float* y) { Multiply(forward_, true, x, rows, y); }
 
 void PackedLinear::BackwardInput(const float* dy, int64_t rows, float* dx) {
-  if (!KernelAvailable() || layer_.in % kPanel != 0) {
-    LinearBackwardInput(dy, rows, layer_, dx);
-    return;
-  }
-  Refresh(backward_, /*transpose=*/false);
-  PackedGemm(dy, rows, layer_.out, backward_.panels.data(), layer_.in, nullptr, dx);
+  Multiply(backward_, false, dy, rows, dx);
 }
 
 }  // namespace rsd::nn

@@ -1,15 +1,17 @@
 // PackedLinear: a Linear layer's products for the fused inference path, with the weight kept
-// pre-packed for an AVX2 register-blocked kernel.
+// pre-packed for register-blocked AVX-512 / AVX2 kernels.
 //
 // Why: a one-plan decision multiplies 33-row activations by 256×1024-sized weights. A general
 // sgemm repacks the weight on every call; at 33 rows that packing costs about a third of the
 // product's time (perf: sgemm_incopy 13 % next to sgemm_kernel 37 % of a guided decision). The
-// weights do not change between calls, so they are packed once — 16-column panels, k-major — and
+// weights do not change between calls, so they are packed once — 16- or 32-column panels, k-major — and
 // re-packed only when the module's tensor changes (its version counter or storage), which keeps
 // the layer in step with training, EMA updates and checkpoint loads.
 //
-// The kernel computes 6×16 tiles with 12 AVX2 accumulators (FMA), the classic register block for
-// this ISA. CPUs without AVX2+FMA, and widths that are not a multiple of 16, use Sgemm.
+// Kernels, picked at load time from what the CPU has: AVX-512 (11×32 tiles), AVX2+FMA (6×16
+// tiles), else the BLAS. Widths that the panel does not divide fall back a step (to AVX2 for a
+// multiple of 16, else the BLAS). These are rsd's own loops, so they do not depend on the kernel
+// set OpenBLAS was told to use (OPENBLAS_CORETYPE); SetPackedKernel picks one for tests and benches.
 //
 //   rsd::nn::PackedLinear fc1(rsd::nn::BindLinear(block, "fc1"));
 //   fc1.Forward(x, rows, y);             // y = x·Wᵀ + b
@@ -22,6 +24,15 @@
 #include "rsd/nn/fused_ops.h"
 
 namespace rsd::nn {
+
+enum class PackedKernel { kAvx512, kAvx2, kBlas };
+
+// The kernel PackedLinear uses now (the best this CPU runs, unless SetPackedKernel chose another).
+PackedKernel ActivePackedKernel();
+bool PackedKernelSupported(PackedKernel kernel);
+// Process-wide; throws rsd::Error when this CPU cannot run `kernel`.
+void SetPackedKernel(PackedKernel kernel);
+const char* PackedKernelName(PackedKernel kernel);  // "avx512", "avx2", "blas"
 
 class PackedLinear {
  public:
@@ -37,17 +48,18 @@ class PackedLinear {
   // dx[rows, in] = dy[rows, out]·W.
   void BackwardInput(const float* dy, int64_t rows, float* dx);
 
-  // Whether this CPU runs the packed kernel (else both calls use Sgemm).
-  static bool KernelAvailable();
-
  private:
   struct Packing {
-    std::vector<float> panels;  // [n / 16][k][16]
+    std::vector<float> panels;  // [n / panel][k][panel]
     int64_t version = -1;
     const void* storage = nullptr;
+    int64_t panel = 0;
   };
-  // (Re)packs B[k, n] = W (backward) or Wᵀ (forward) when the weight changed since the last pack.
-  void Refresh(Packing& packing, bool transpose);
+  // (Re)packs B[k, n] = Wᵀ (forward) or W (backward) in `panel`-wide panels when the weight (its
+  // version counter or storage) or the panel width changed since the last pack.
+  void Refresh(Packing& packing, bool transpose, int64_t panel);
+  // c = a·B (+ b for the forward) with the active kernel.
+  void Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c);
 
   LinearRef layer_;
   Packing forward_, backward_;
