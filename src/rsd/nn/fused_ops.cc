@@ -91,29 +91,38 @@ void LinearBackwardInput(const float* dy, int64_t rows, const LinearRef& layer, 
         accumulate ? 1.0F : 0.0F, dx, layer.in);
 }
 
-void LayerNormRows(const float* x, int64_t rows, int64_t d, float* xhat, float* rstd) {
+// The row loops below are reductions and elementwise passes over d floats, compiled per ISA
+// (AVX-512, AVX2, baseline); `omp simd reduction` (-fopenmp-simd, CMakeLists.txt) lets the sums
+// vectorise. Float accumulation over a row of d ≤ 1024 values errs by ~1e-6 relative, the order
+// of LibTorch's own float LayerNorm.
+#define RSD_ROW_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+
+RSD_ROW_CLONES void LayerNormRows(const float* x, int64_t rows, int64_t d, float* xhat, float* rstd) {
+  const float inv_d = 1.0F / static_cast<float>(d);
   for (int64_t r = 0; r < rows; ++r) {
     const float* row = x + r * d;
-    double sum = 0.0;
+    float sum = 0.0F;
+#pragma omp simd reduction(+ : sum)
     for (int64_t j = 0; j < d; ++j) sum += row[j];
-    const double mean = sum / static_cast<double>(d);
-    double square = 0.0;
+    const float mean = sum * inv_d;
+    float square = 0.0F;
+#pragma omp simd reduction(+ : square)
     for (int64_t j = 0; j < d; ++j) square += (row[j] - mean) * (row[j] - mean);
-    const auto inv = static_cast<float>(1.0 / std::sqrt(square / static_cast<double>(d) + kLayerNormEps));
-    const auto m = static_cast<float>(mean);
+    const float inv = 1.0F / std::sqrt(square * inv_d + static_cast<float>(kLayerNormEps));
     float* out = xhat + r * d;
-    for (int64_t j = 0; j < d; ++j) out[j] = (row[j] - m) * inv;
+    for (int64_t j = 0; j < d; ++j) out[j] = (row[j] - mean) * inv;
     rstd[r] = inv;
   }
 }
 
-void LayerNormRowsBackward(const float* xhat, const float* rstd, const float* dxhat, int64_t rows,
-                           int64_t d, float* dx, bool accumulate) {
+RSD_ROW_CLONES void LayerNormRowsBackward(const float* xhat, const float* rstd, const float* dxhat, int64_t rows,
+                                          int64_t d, float* dx, bool accumulate) {
   for (int64_t r = 0; r < rows; ++r) {
     const float* xh = xhat + r * d;
     const float* g = dxhat + r * d;
     float* out = dx + r * d;
     float mean_g = 0.0F, mean_gx = 0.0F;
+#pragma omp simd reduction(+ : mean_g, mean_gx)
     for (int64_t j = 0; j < d; ++j) {
       mean_g += g[j];
       mean_gx += g[j] * xh[j];
@@ -132,8 +141,7 @@ void LayerNormRowsBackward(const float* xhat, const float* rstd, const float* dx
 namespace {
 
 // e^(v) for v ≤ 0 (max-shifted logits), clamped where it underflows.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void ExpShiftedInto(float* x, float shift,
-                                                                              int64_t n) {
+RSD_ROW_CLONES void ExpShiftedInto(float* x, float shift, int64_t n) {
   for (int64_t i = 0; i < n; ++i) {
     const float v = x[i] - shift;
     x[i] = ExpInRange(v < -87.0F ? -87.0F : v);

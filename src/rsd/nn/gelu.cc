@@ -26,15 +26,15 @@ __attribute__((always_inline)) inline float GateOf(float x) {
   return 1.0F / (1.0F + ExpInRange(v));
 }
 
-// The loops are compiled twice, for AVX2+FMA and for the baseline, and picked at load time.
+// The loops are compiled three times, for AVX-512, AVX2+FMA and the baseline, and picked at load time.
 }  // namespace
 
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void TanhGeluInto(const float* x, float* y, int64_t n) {
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void TanhGeluInto(const float* x, float* y, int64_t n) {
   for (int64_t i = 0; i < n; ++i) y[i] = x[i] * GateOf(x[i]);
 }
 
 // dy/dx = σ + x·σ(1 − σ)·2√(2/π)(1 + 3·0.044715x²), times the incoming gradient.
-__attribute__((target_clones("arch=x86-64-v3", "default"))) void TanhGeluBackwardInto(const float* x, const float* g,
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default"))) void TanhGeluBackwardInto(const float* x, const float* g,
                                                                                 float* dx, int64_t n) {
   for (int64_t i = 0; i < n; ++i) {
     const float s = GateOf(x[i]);
