@@ -21,6 +21,7 @@
 #include "rsd/eval/plots.h"
 #include "rsd/eval/report.h"
 #include "rsd/eval/rollout.h"
+#include "rsd/nn/packed_linear.h"
 #include "rsd/nn/runtime.h"
 
 namespace fs = std::filesystem;
@@ -43,6 +44,7 @@ struct EvalArgs {
   std::vector<std::string> sets;
   std::string model_xml;
   int threads = 1;
+  std::string kernels;  // "" : the preset's plan.fused; fused | libtorch
 };
 
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
@@ -105,6 +107,7 @@ void RunEval(const EvalArgs& args) {
     if (args.candidates > 0) options.candidates = args.candidates;
     if (args.steps > 0) options.sampler.steps = args.steps;
     if (args.execute > 0) options.execute = args.execute;
+    if (!args.kernels.empty()) options.fused = args.kernels == "fused";
     if (risk_spec == "none") options.sampler.guide_scale = 0.0;
     std::vector<eval::EvalRun> runs;
     std::vector<eval::EpisodeMetrics> metrics;
@@ -144,6 +147,8 @@ void RunEval(const EvalArgs& args) {
         {"eval_seed", args.eval_seed},
         // Results repeat bit for bit on the same machine with the same BLAS kernels.
         {"blas_kernel", nn::BlasKernelName()},
+        {"inference_kernels", options.fused ? std::string("fused-") + nn::PackedKernelName(nn::ActivePackedKernel())
+                                            : std::string("libtorch")},
         {"per_seed", per_seed},
         {"aggregate", eval::ToJson(agg)},
         {"cost",
@@ -192,6 +197,9 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
+  cmd->add_option("--kernels", args->kernels,
+                  "planning kernels: fused (rsd's packed kernels) or libtorch (the modules); default: plan.fused")
+      ->check(CLI::IsMember({"fused", "libtorch"}));
   cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
   commands.Add(cmd, [args, cmd] {
     args->scale_given = cmd->count("--scale") > 0;
