@@ -13,6 +13,7 @@
 #include "rsd/critic/quantile_critic.h"
 #include "rsd/critic/risk_guide.h"
 #include "rsd/nn/dit.h"
+#include "rsd/nn/fast_linear.h"
 #include "rsd/nn/fused_dit.h"
 #include "rsd/nn/packed_linear.h"
 #include "rsd/risk/risk_measure.h"
@@ -62,6 +63,7 @@ DitOptions SmallDit(int64_t in_dim, int64_t frames) {
   o.d_model = 32;
   o.depth = 2;
   o.heads = 4;
+  o.fast_linear = false;  // the reference is torch's own Linear (FastLinear has its own test below)
   return o;
 }
 
@@ -112,6 +114,7 @@ TEST(FusedDit, ProductionShapeDenoiserMatches) {
     DitOptions o;
     o.in_dim = 4;
     o.frames = 33;
+    o.fast_linear = false;
     DitDenoiser denoiser(o);
     RandomizeWeights(*denoiser, 0.05);
     FusedDitDenoiser fused(*denoiser);
@@ -210,6 +213,34 @@ TEST(FusedPlanning, GuidedDecisionMatchesThePlainPath) {
     EXPECT_LT(RelativeError(fused.quantiles, plain.quantiles), 1e-4);
     EXPECT_LT(RelativeError(fused.actions, plain.actions), 1e-4);
   });
+}
+
+// FastLinear (the training step's products) against torch's Linear: values and the gradients of
+// input, weight and bias, at a row count that leaves partial tiles and a partial k-block (the
+// weight gradient sums over 900 rows in blocks of 256).
+TEST(FastLinear, MatchesTorchLinearAndItsGradients) {
+  if (!PackedKernelSupported(PackedKernel::kAvx512)) GTEST_SKIP() << "FastLinear's kernel needs AVX-512";
+  torch::manual_seed(6);
+  torch::nn::Linear layer(64, 96);
+  const at::Tensor x = torch::randn({30, 30, 64}, torch::requires_grad());
+  const at::Tensor upstream = torch::randn({30, 30, 96});
+
+  const at::Tensor expected = layer->forward(x);
+  (expected * upstream).sum().backward();
+  const at::Tensor dx = x.grad().clone(), dw = layer->weight.grad().clone(), db = layer->bias.grad().clone();
+  x.grad().zero_();
+  layer->zero_grad();
+
+  const at::Tensor got = FastLinear(layer, x);
+  EXPECT_LT(RelativeError(got, expected), kRelativeTolerance);
+  (got * upstream).sum().backward();
+  EXPECT_LT(RelativeError(x.grad(), dx), kRelativeTolerance);
+  EXPECT_LT(RelativeError(layer->weight.grad(), dw), kRelativeTolerance);
+  EXPECT_LT(RelativeError(layer->bias.grad(), db), kRelativeTolerance);
+
+  // A width the kernel's 32-column panels do not divide is torch's Linear itself.
+  torch::nn::Linear narrow(64, 4);
+  EXPECT_TRUE(torch::equal(FastLinear(narrow, x), narrow->forward(x)));
 }
 
 }  // namespace

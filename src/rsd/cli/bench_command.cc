@@ -68,6 +68,8 @@ nn::DitOptions Dit(const BenchArgs& a) {
   o.d_model = a.d_model;
   o.depth = a.depth;
   o.heads = a.heads;
+  o.fast_linear = a.kernels != "libtorch";  // train/critic: FastLinear's packed products, or torch's
+  if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
   return o;
 }
 
@@ -177,6 +179,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
       adam.step();
     });
     out["batch"] = a.batch;
+    out["kernels"] = a.kernels;
     out["train_step_ms"] = ms;
     out["gflops"] = 3.0 * DitForwardFlops(Dit(a), a.batch) / (ms * 1e6);  // forward + 2× backward
   } else if (a.what == "critic") {
@@ -194,6 +197,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
       adam.step();
     });
     out["batch"] = a.batch;
+    out["kernels"] = a.kernels;
     out["critic_step_ms"] = ms;
     out["gflops"] = 3.0 * DitForwardFlops(Dit(a), a.batch) / (ms * 1e6);
   } else if (a.what == "plan" || a.what == "eval") {
@@ -251,8 +255,8 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--copies", a->copies, "with --what env: VectorEnv copies")->default_val(16);
   cmd->add_option("--threads", a->threads, "intra-op threads")->default_val(1);
   cmd->add_option("--kernels", a->kernels,
-                  "with --what plan|eval: fused (the default: the best packed kernel this CPU runs), "
-                  "fused-avx2, or libtorch (the modules, autograd for guidance)")
+                  "fused (the default: rsd's packed kernels, the best this CPU runs; for train/critic the "
+                  "FastLinear products), fused-avx2, or libtorch (LibTorch's modules and products only)")
       ->default_val("fused");
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/fast_linear.h"
 #include "rsd/nn/gelu.h"
 
 namespace rsd::nn {
@@ -20,6 +21,10 @@ at::Tensor Modulate(const at::Tensor& x, const at::Tensor& shift, const at::Tens
   return x * (1 + scale.unsqueeze(1)) + shift.unsqueeze(1);
 }
 
+at::Tensor ApplyLinear(const torch::nn::Linear& layer, const at::Tensor& x, bool fast) {
+  return fast ? FastLinear(layer, x) : layer.ptr()->forward(x);
+}
+
 void ZeroInit(const torch::nn::Linear& layer) {
   torch::NoGradGuard no_grad;
   layer->weight.zero_();
@@ -28,7 +33,8 @@ void ZeroInit(const torch::nn::Linear& layer) {
 
 }  // namespace
 
-SelfAttentionImpl::SelfAttentionImpl(int64_t d_model, int64_t heads) : heads_(heads) {
+SelfAttentionImpl::SelfAttentionImpl(int64_t d_model, int64_t heads, bool fast_linear)
+    : heads_(heads), fast_linear_(fast_linear) {
   RSD_CHECK(heads > 0 && d_model % heads == 0, "d_model {} is not divisible by {} heads", d_model,
             heads);
   qkv_ = register_module("qkv", torch::nn::Linear(d_model, 3 * d_model));
@@ -38,16 +44,16 @@ SelfAttentionImpl::SelfAttentionImpl(int64_t d_model, int64_t heads) : heads_(he
 at::Tensor SelfAttentionImpl::forward(const at::Tensor& x) {
   const int64_t b = x.size(0), t = x.size(1), d = x.size(2), hd = d / heads_;
   // [B, T, 3d] → [3, B, heads, T, hd]
-  const at::Tensor qkv = qkv_->forward(x).view({b, t, 3, heads_, hd}).permute({2, 0, 3, 1, 4});
+  const at::Tensor qkv = ApplyLinear(qkv_, x, fast_linear_).view({b, t, 3, heads_, hd}).permute({2, 0, 3, 1, 4});
   const at::Tensor q = qkv[0], k = qkv[1], v = qkv[2];
   const at::Tensor weights = torch::softmax(q.matmul(k.transpose(-2, -1)) / std::sqrt(hd), -1);
   const at::Tensor out = weights.matmul(v).transpose(1, 2).reshape({b, t, d});  // [B, T, d]
-  return proj_->forward(out);
+  return ApplyLinear(proj_, out, fast_linear_);
 }
 
-DitBlockImpl::DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu)
-    : d_model_(d_model), fast_gelu_(fast_gelu) {
-  attention_ = register_module("attention", SelfAttention(d_model, heads));
+DitBlockImpl::DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu, bool fast_linear)
+    : d_model_(d_model), fast_gelu_(fast_gelu), fast_linear_(fast_linear) {
+  attention_ = register_module("attention", SelfAttention(d_model, heads, fast_linear));
   fc1_ = register_module("fc1", torch::nn::Linear(d_model, mlp_ratio * d_model));
   fc2_ = register_module("fc2", torch::nn::Linear(mlp_ratio * d_model, d_model));
   modulation_ = register_module("modulation", torch::nn::Linear(d_model, 6 * d_model));
@@ -55,11 +61,11 @@ DitBlockImpl::DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bo
 }
 
 at::Tensor DitBlockImpl::forward(const at::Tensor& x, const at::Tensor& c) {
-  const std::vector<at::Tensor> m = modulation_->forward(torch::silu(c)).chunk(6, -1);
+  const std::vector<at::Tensor> m = ApplyLinear(modulation_, torch::silu(c), fast_linear_).chunk(6, -1);
   // m: shift_attn, scale_attn, gate_attn, shift_mlp, scale_mlp, gate_mlp, each [B, d]
   at::Tensor h = x + m[2].unsqueeze(1) * attention_->forward(Modulate(PlainLayerNorm(x), m[0], m[1]));
-  const at::Tensor hidden = fc1_->forward(Modulate(PlainLayerNorm(h), m[3], m[4]));
-  const at::Tensor mlp = fc2_->forward(fast_gelu_ ? TanhGelu(hidden) : torch::gelu(hidden, "tanh"));
+  const at::Tensor hidden = ApplyLinear(fc1_, Modulate(PlainLayerNorm(h), m[3], m[4]), fast_linear_);
+  const at::Tensor mlp = ApplyLinear(fc2_, fast_gelu_ ? TanhGelu(hidden) : torch::gelu(hidden, "tanh"), fast_linear_);
   return h + m[5].unsqueeze(1) * mlp;
 }
 
@@ -70,7 +76,8 @@ DitTrunkImpl::DitTrunkImpl(const DitOptions& options) : options_(options) {
       "positions", SinusoidalEmbedding(torch::arange(options.frames), options.d_model));
   for (int64_t i = 0; i < options.depth; ++i) {
     blocks_.push_back(register_module(fmt::format("block{}", i),
-                                      DitBlock(options.d_model, options.heads, options.mlp_ratio, options.fast_gelu)));
+                                      DitBlock(options.d_model, options.heads, options.mlp_ratio,
+                                               options.fast_gelu, options.fast_linear)));
   }
 }
 

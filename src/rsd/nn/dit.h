@@ -30,28 +30,33 @@ struct DitOptions {
   // The MLP activation through rsd::nn::TanhGelu (the fast path) or torch::gelu(x, "tanh") (the
   // plain one); the same function within float rounding. Tests compare the two.
   bool fast_gelu = true;
+  // The per-frame Linear layers (QKV, projection, MLP, modulation) through rsd::nn::FastLinear
+  // (AVX-512 packed products, forward and backward) where the CPU has them, else torch's.
+  bool fast_linear = true;
 };
 
 // Multi-head self-attention over [B, T, d] with one fused QKV projection.
 class SelfAttentionImpl : public torch::nn::Module {
  public:
-  SelfAttentionImpl(int64_t d_model, int64_t heads);
+  SelfAttentionImpl(int64_t d_model, int64_t heads, bool fast_linear = true);
   at::Tensor forward(const at::Tensor& x);  // [B, T, d] → [B, T, d]
 
  private:
   int64_t heads_;
+  bool fast_linear_;
   torch::nn::Linear qkv_{nullptr}, proj_{nullptr};
 };
 TORCH_MODULE(SelfAttention);
 
 class DitBlockImpl : public torch::nn::Module {
  public:
-  DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu = true);
+  DitBlockImpl(int64_t d_model, int64_t heads, int64_t mlp_ratio, bool fast_gelu = true, bool fast_linear = true);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& c);  // x [B, T, d], c [B, d]
 
  private:
   int64_t d_model_;
   bool fast_gelu_;
+  bool fast_linear_;
   SelfAttention attention_{nullptr};
   torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
   torch::nn::Linear modulation_{nullptr};  // c → 6d: shift/scale/gate for attention and MLP

@@ -56,24 +56,36 @@ __attribute__((target("avx2,fma"))) inline void TileAvx2(const float* a, int64_t
 #undef RSD_STORE
 }
 
-// C[R, 32] = A[R, k]·panel[k, 32] (+ bias[32]).
-template <int R>
+// C[R, 32] = A[R, k]·panel[k, 32] (+ bias[32]), or C += … when load_c. A is read as a[r·lda + p],
+// or as a[p·lda + r] (the transpose of what is stored) with kATransposed — the training step's
+// weight gradient dW = dYᵀ·X reads dY that way.
+template <int R, bool kATransposed = false>
 __attribute__((target("avx512f"))) inline void TileAvx512(const float* a, int64_t lda, const float* panel,
-                                                           int64_t k, const float* bias, float* c, int64_t ldc) {
+                                                           int64_t k, const float* bias, float* c, int64_t ldc,
+                                                           bool load_c = false) {
   static_assert(R >= 1 && R <= kAvx512TileRows);
   const __m512 init0 = bias != nullptr ? _mm512_loadu_ps(bias) : _mm512_setzero_ps();
   const __m512 init1 = bias != nullptr ? _mm512_loadu_ps(bias + 16) : _mm512_setzero_ps();
 #define RSD_DECLARE(r) [[maybe_unused]] __m512 c##r##0 = init0, c##r##1 = init1;
   RSD_FOR_ROWS(RSD_DECLARE)
 #undef RSD_DECLARE
+  if (load_c) {
+#define RSD_LOAD(r)                                   \
+  if constexpr (R > (r)) {                            \
+    c##r##0 = _mm512_loadu_ps(c + (r) * ldc);         \
+    c##r##1 = _mm512_loadu_ps(c + (r) * ldc + 16);    \
+  }
+    RSD_FOR_ROWS(RSD_LOAD)
+#undef RSD_LOAD
+  }
   for (int64_t p = 0; p < k; ++p) {
     const __m512 b0 = _mm512_loadu_ps(panel + p * kAvx512Panel);
     const __m512 b1 = _mm512_loadu_ps(panel + p * kAvx512Panel + 16);
-#define RSD_ROW(r)                                          \
-  if constexpr (R > (r)) {                                  \
-    const __m512 av = _mm512_set1_ps(a[(r) * lda + p]);     \
-    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);             \
-    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);             \
+#define RSD_ROW(r)                                                                      \
+  if constexpr (R > (r)) {                                                              \
+    const __m512 av = _mm512_set1_ps(kATransposed ? a[p * lda + (r)] : a[(r) * lda + p]); \
+    c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);                                         \
+    c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);                                         \
   }
     RSD_FOR_ROWS(RSD_ROW)
 #undef RSD_ROW
@@ -133,6 +145,46 @@ __attribute__((target("avx512f"))) void PackedGemmAvx512(const float* a, int64_t
       a, rows, k, panels, n, bias, c,
       [](auto r, const float* ta, int64_t lda, const float* panel, const float* b, float* tc, int64_t ldc)
           __attribute__((target("avx512f"))) { TileAvx512<decltype(r)::value>(ta, lda, panel, lda, b, tc, ldc); });
+}
+
+// The training-step product (see MatmulForTraining): k is blocked so each packed panel block
+// (kBlockK × 32 floats, 32 KB) stays in L1 while every row tile passes over it.
+constexpr int64_t kBlockK = 256;
+
+template <bool kATransposed>
+__attribute__((target("avx512f"))) void BlockedGemmAvx512(const float* a, int64_t lda, const float* b, bool b_trans,
+                                                          int64_t ldb, int64_t m, int64_t k, int64_t n,
+                                                          const float* bias, float* c, std::vector<float>& scratch) {
+  scratch.resize(static_cast<size_t>(std::min(k, kBlockK) * n));
+  for (int64_t kb = 0; kb < k; kb += kBlockK) {
+    const int64_t kc = std::min(kBlockK, k - kb);
+    // Pack B[kb : kb + kc, :] as [n / 32][kc][32].
+    for (int64_t q = 0; q < n / kAvx512Panel; ++q) {
+      float* dst = scratch.data() + q * kc * kAvx512Panel;
+      for (int64_t p = 0; p < kc; ++p) {
+        for (int64_t col = 0; col < kAvx512Panel; ++col) {
+          const int64_t j = q * kAvx512Panel + col;
+          dst[p * kAvx512Panel + col] = b_trans ? b[j * ldb + kb + p] : b[(kb + p) * ldb + j];
+        }
+      }
+    }
+    const bool load_c = kb > 0;
+    for (int64_t r0 = 0; r0 < m; r0 += kChunkRows) {
+      const int64_t r1 = std::min(m, r0 + kChunkRows);
+      for (int64_t q = 0; q < n / kAvx512Panel; ++q) {
+        const float* panel = scratch.data() + q * kc * kAvx512Panel;
+        const float* bq = bias != nullptr && !load_c ? bias + q * kAvx512Panel : nullptr;
+        const auto tile = [&](auto rows, int64_t r) __attribute__((target("avx512f"))) {
+          const float* at = kATransposed ? a + kb * lda + r : a + r * lda + kb;
+          TileAvx512<decltype(rows)::value, kATransposed>(at, lda, panel, kc, bq, c + r * n + q * kAvx512Panel, n,
+                                                          load_c);
+        };
+        int64_t r = r0;
+        for (; r + kAvx512TileRows <= r1; r += kAvx512TileRows) tile(std::integral_constant<int, kAvx512TileRows>{}, r);
+        TileRemainder(static_cast<int>(r1 - r), std::make_integer_sequence<int, kAvx512TileRows - 1>{}, tile, r);
+      }
+    }
+  }
 }
 
 PackedKernel DetectKernel() {
@@ -216,6 +268,21 @@ void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, in
     PackedGemmAvx512(a, rows, k, packing.panels.data(), n, bias, c);
   } else {
     PackedGemmAvx2(a, rows, k, packing.panels.data(), n, bias, c);
+  }
+}
+
+bool MatmulForTrainingSupported(int64_t n) {
+  return g_kernel.load() == PackedKernel::kAvx512 && n % kAvx512Panel == 0;
+}
+
+void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb,
+                       int64_t m, int64_t k, int64_t n, const float* bias, float* c) {
+  RSD_CHECK(MatmulForTrainingSupported(n), "the packed training product needs AVX-512 and n % 32 == 0 (n = {})", n);
+  thread_local std::vector<float> scratch;
+  if (a_trans) {
+    BlockedGemmAvx512<true>(a, lda, b, b_trans, ldb, m, k, n, bias, c, scratch);
+  } else {
+    BlockedGemmAvx512<false>(a, lda, b, b_trans, ldb, m, k, n, bias, c, scratch);
   }
 }
 

@@ -34,6 +34,14 @@ bool PackedKernelSupported(PackedKernel kernel);
 void SetPackedKernel(PackedKernel kernel);
 const char* PackedKernelName(PackedKernel kernel);  // "avx512", "avx2", "blas"
 
+// The training step's products, for weights that change every step (so B is packed per call,
+// blocked along k): C[m, n] = op(A)[m, k]·op(B)[k, n] (+ bias[n]), row-major, where op(A) is A
+// ([m, k], stride lda) or, with a_trans, the transpose of the stored [k, m] array; likewise B.
+// AVX-512 only, and n a multiple of 32: check MatmulForTrainingSupported(n) first.
+bool MatmulForTrainingSupported(int64_t n);
+void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb,
+                       int64_t m, int64_t k, int64_t n, const float* bias, float* c);
+
 class PackedLinear {
  public:
   PackedLinear() = default;
