@@ -17,6 +17,8 @@
 #include "rsd/critic/quantile_critic.h"
 #include "rsd/critic/risk_guide.h"
 #include "rsd/nn/dit.h"
+#include "rsd/nn/fused_dit.h"
+#include "rsd/nn/packed_linear.h"
 #include "rsd/nn/gelu.h"
 #include "rsd/nn/runtime.h"
 #include "rsd/risk/risk_measure.h"
@@ -121,9 +123,10 @@ void BM_DenoiserForward(benchmark::State& state) {
 }
 BENCHMARK(BM_DenoiserForward)->Arg(1)->Arg(50)->Unit(benchmark::kMillisecond);
 
-// The guidance call of one DDIM step: ∇_x CVaR_0.1 of the critic. With the critic's parameters
-// frozen (range(1) == 1) autograd records no weight-gradient edges at all; otherwise it prunes them
-// at backward time.
+// The guidance call of one DDIM step: ∇_x CVaR_0.1 of the critic. range(1): 0 autograd with the
+// critic's parameters requiring grad (autograd prunes their edges at backward time), 1 autograd
+// with them frozen (no weight-gradient edges recorded at all), 2 the fused path
+// (critic/fused_critic.h: a hand-written input-only backward on packed weights).
 void BM_GuideGradient(benchmark::State& state) {
   rsd::critic::QuantileCriticOptions co;
   co.trunk = BenchDit();
@@ -131,13 +134,53 @@ void BM_GuideGradient(benchmark::State& state) {
   if (state.range(1) == 1) {
     for (auto& p : critic->parameters()) p.requires_grad_(false);
   }
-  rsd::critic::RiskGuide guide(critic, rsd::risk::ParseRisk("cvar:0.1"));
+  rsd::critic::RiskGuide guide(critic, rsd::risk::ParseRisk("cvar:0.1"), /*fused=*/state.range(1) == 2);
   torch::NoGradGuard no_grad;  // as in sampling: the guide turns autograd on itself
   const at::Tensor x = torch::randn({state.range(0), kFrames, 4});
   const at::Tensor t = torch::full({state.range(0)}, 10.0, torch::kFloat32);
+  benchmark::DoNotOptimize(guide.Gradient(x, t));  // untimed: the fused path packs its weights on first use
   for (auto _ : state) benchmark::DoNotOptimize(guide.Gradient(x, t));
 }
-BENCHMARK(BM_GuideGradient)->Args({1, 0})->Args({1, 1})->Args({50, 0})->Args({50, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GuideGradient)
+    ->Args({1, 0})->Args({1, 1})->Args({1, 2})
+    ->Args({50, 0})->Args({50, 1})->Args({50, 2})
+    ->Unit(benchmark::kMillisecond);
+
+// The fused denoiser forward (nn/fused_dit.h), against BM_DenoiserForward's module forward.
+void BM_FusedDenoiserForward(benchmark::State& state) {
+  rsd::nn::DitDenoiser denoiser(BenchDit());
+  rsd::nn::FusedDitDenoiser fused(*denoiser);
+  const at::Tensor x = torch::randn({state.range(0), kFrames, 4});
+  const at::Tensor t = torch::full({state.range(0)}, 0.5, torch::kFloat32);
+  benchmark::DoNotOptimize(fused.Forward(x, t));  // untimed: packs the weights
+  for (auto _ : state) benchmark::DoNotOptimize(fused.Forward(x, t));
+}
+BENCHMARK(BM_FusedDenoiserForward)->Arg(1)->Arg(50)->Unit(benchmark::kMillisecond);
+
+// fc1's product on packed weights (nn/packed_linear.h) with the kernel range(1) selects
+// (0 AVX-512, 1 AVX2, 2 the BLAS), against BM_Sgemm's LibTorch matmul of the same shape.
+void BM_PackedLinear(benchmark::State& state) {
+  const auto kernel = static_cast<rsd::nn::PackedKernel>(state.range(1));
+  if (!rsd::nn::PackedKernelSupported(kernel)) {
+    state.SkipWithError("this CPU cannot run the kernel");
+    return;
+  }
+  const rsd::nn::PackedKernel saved = rsd::nn::ActivePackedKernel();
+  rsd::nn::SetPackedKernel(kernel);
+  torch::nn::Linear fc1(kModel, kHidden);
+  rsd::nn::PackedLinear packed(rsd::nn::LinearRef{fc1->weight.detach(), fc1->bias.detach(), kModel, kHidden});
+  const int64_t rows = state.range(0) * kFrames;
+  const at::Tensor x = torch::randn({rows, kModel});
+  at::Tensor y = torch::empty({rows, kHidden});
+  packed.Forward(x.data_ptr<float>(), rows, y.data_ptr<float>());  // untimed: packs the weight
+  for (auto _ : state) packed.Forward(x.data_ptr<float>(), rows, y.data_ptr<float>());
+  state.SetItemsProcessed(state.iterations() * 2 * rows * kModel * kHidden);
+  rsd::nn::SetPackedKernel(saved);
+}
+BENCHMARK(BM_PackedLinear)
+    ->Args({1, 0})->Args({1, 1})->Args({1, 2})
+    ->Args({50, 0})->Args({50, 1})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
