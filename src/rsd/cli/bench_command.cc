@@ -70,6 +70,8 @@ nn::DitOptions Dit(const BenchArgs& a) {
   o.heads = a.heads;
   o.fast_linear = a.kernels != "libtorch";  // train/critic: FastLinear's packed products, or torch's
   if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
+  // libtorch: no rsd product anywhere — FastLinear inside the modules falls back to torch's Linear.
+  if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
   return o;
 }
 
@@ -218,6 +220,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
               "--kernels '{}' is unknown; use fused, fused-avx2 or libtorch", a.kernels);
     po.fused = a.kernels != "libtorch";
     if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
+    if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);  // modules on torch's Linear
     out["kernels"] = a.kernels;
     if (po.fused) out["packed_kernel"] = nn::PackedKernelName(nn::ActivePackedKernel());
     model.SetPlanOptions(po);

@@ -108,6 +108,8 @@ void RunEval(const EvalArgs& args) {
     if (args.steps > 0) options.sampler.steps = args.steps;
     if (args.execute > 0) options.execute = args.execute;
     if (!args.kernels.empty()) options.fused = args.kernels == "fused";
+    // libtorch: the modules on torch's own products too (FastLinear falls back without the kernel).
+    if (args.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
     if (risk_spec == "none") options.sampler.guide_scale = 0.0;
     std::vector<eval::EvalRun> runs;
     std::vector<eval::EpisodeMetrics> metrics;
