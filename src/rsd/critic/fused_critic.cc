@@ -113,18 +113,19 @@ at::Tensor FusedQuantileCritic::WeightedGradient(const at::Tensor& x, const at::
     if (objective != nullptr) objective->data_ptr<float>()[b] = static_cast<float>(rho);
   }
   // Back through the head: layer L, then mish' and the layers below it, down to the pooled input.
-  std::vector<float> grad = grad_raw_;
+  std::vector<float>* grad = &grad_raw_;
+  std::vector<float>* below = &grad_head_;
   for (size_t i = head_.size(); i-- > 0;) {
-    std::vector<float> below(static_cast<size_t>(batch_ * head_[i].in()));
-    head_[i].BackwardInput(grad.data(), batch_, below.data());
-    if (i > 0) nn::MishBackwardInto(head_pre_[i - 1].data(), below.data(), below.data(), batch_ * head_[i].in());
-    grad.swap(below);
+    Reserve(*below, batch_ * head_[i].in());
+    head_[i].BackwardInput(grad->data(), batch_, below->data());
+    if (i > 0) nn::MishBackwardInto(head_pre_[i - 1].data(), below->data(), below->data(), batch_ * head_[i].in());
+    std::swap(grad, below);
   }
   // The pooled half of the head input is the frame mean: each frame gets 1/T of its gradient.
   Reserve(grad_h_, rows * d);
   const float inv_frames = 1.0F / static_cast<float>(frames);
   for (int64_t b = 0; b < batch_; ++b) {
-    const float* g = grad.data() + b * 2 * d;
+    const float* g = grad->data() + b * 2 * d;
     for (int64_t f = 0; f < frames; ++f) {
       float* row = grad_h_.data() + (b * frames + f) * d;
       for (int64_t j = 0; j < d; ++j) row[j] = g[j] * inv_frames;

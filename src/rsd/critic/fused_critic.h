@@ -41,7 +41,7 @@ class FusedQuantileCritic {
   std::vector<nn::PackedLinear> head_;  // fc0 … fcL, mish between them
   int64_t batch_ = 0;
   nn::DitTape tape_;
-  std::vector<float> h_, c_, raw_, grad_raw_, grad_h_;
+  std::vector<float> h_, c_, raw_, grad_raw_, grad_head_, grad_h_;  // grad_raw_/grad_head_ alternate in the head's backward
   std::vector<std::vector<float>> head_inputs_, head_pre_;  // per head layer: its input, and pre-mish output
   std::vector<int64_t> order_;                              // [B, N] sort permutation of raw_
 };
