@@ -69,9 +69,6 @@ nn::DitOptions Dit(const BenchArgs& a) {
   o.depth = a.depth;
   o.heads = a.heads;
   o.fast_linear = a.kernels != "libtorch";  // train/critic: FastLinear's packed products, or torch's
-  if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
-  // libtorch: no rsd product anywhere — FastLinear inside the modules falls back to torch's Linear.
-  if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
   return o;
 }
 
@@ -156,6 +153,11 @@ nlohmann::json BenchEnv(const BenchArgs& a) {
 nlohmann::json RunBench(const BenchArgs& a) {
   if (a.what == "env") return BenchEnv(a);
   nn::ConfigureRuntime(a.threads);
+  RSD_CHECK(a.kernels == "fused" || a.kernels == "fused-avx2" || a.kernels == "libtorch",
+            "--kernels '{}' is unknown; use fused, fused-avx2 or libtorch", a.kernels);
+  if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
+  // libtorch: no rsd product anywhere — FastLinear inside the modules falls back to torch's Linear.
+  if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
   torch::manual_seed(0);
   at::Generator gen = at::detail::createCPUGenerator(0);
   const diffusion::NoiseSchedule schedule{diffusion::ScheduleOptions{}};
@@ -216,11 +218,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
     agents::PlanOptions po;
     po.risk = "cvar:0.1";
     po.sampler.guide_scale = 1.0;
-    RSD_CHECK(a.kernels == "fused" || a.kernels == "fused-avx2" || a.kernels == "libtorch",
-              "--kernels '{}' is unknown; use fused, fused-avx2 or libtorch", a.kernels);
     po.fused = a.kernels != "libtorch";
-    if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
-    if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);  // modules on torch's Linear
     out["kernels"] = a.kernels;
     if (po.fused) out["packed_kernel"] = nn::PackedKernelName(nn::ActivePackedKernel());
     model.SetPlanOptions(po);

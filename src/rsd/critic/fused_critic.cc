@@ -8,13 +8,6 @@
 #include "rsd/core/error.h"
 
 namespace rsd::critic {
-namespace {
-
-void Reserve(std::vector<float>& buffer, int64_t size) {
-  if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(static_cast<size_t>(size));
-}
-
-}  // namespace
 
 bool FusedQuantileCritic::Supported(const QuantileCriticImpl& critic) {
   return nn::HasDirectSgemm() && nn::AllFloat32Cpu(critic);
@@ -45,13 +38,13 @@ void FusedQuantileCritic::Forward(const at::Tensor& x, const at::Tensor& t, nn::
   const at::Tensor tc = t.to(torch::kFloat32).contiguous();
   batch_ = x.size(0);
   const int64_t d = o.d_model, frames = o.frames, rows = batch_ * frames;
-  Reserve(h_, rows * d);
-  Reserve(c_, batch_ * d);
+  nn::ReserveFloats(h_, rows * d);
+  nn::ReserveFloats(c_, batch_ * d);
   trunk_.Forward(xc.data_ptr<float>(), tc.data_ptr<float>(), batch_, h_.data(), c_.data(), tape);
 
   // Head input: [mean over frames of h, c] (QuantileCriticImpl::forward).
   std::vector<float>& pooled = head_inputs_[0];
-  Reserve(pooled, batch_ * 2 * d);
+  nn::ReserveFloats(pooled, batch_ * 2 * d);
   const float inv_frames = 1.0F / static_cast<float>(frames);
   for (int64_t b = 0; b < batch_; ++b) {
     float* out = pooled.data() + b * 2 * d;
@@ -64,12 +57,12 @@ void FusedQuantileCritic::Forward(const at::Tensor& x, const at::Tensor& t, nn::
     std::copy(c_.data() + b * d, c_.data() + (b + 1) * d, out + d);
   }
   for (size_t i = 0; i + 1 < head_.size(); ++i) {
-    Reserve(head_pre_[i], batch_ * head_[i].out());
-    Reserve(head_inputs_[i + 1], batch_ * head_[i].out());
+    nn::ReserveFloats(head_pre_[i], batch_ * head_[i].out());
+    nn::ReserveFloats(head_inputs_[i + 1], batch_ * head_[i].out());
     head_[i].Forward(head_inputs_[i].data(), batch_, head_pre_[i].data());
     nn::MishInto(head_pre_[i].data(), head_inputs_[i + 1].data(), batch_ * head_[i].out());
   }
-  Reserve(raw_, batch_ * quantiles_);
+  nn::ReserveFloats(raw_, batch_ * quantiles_);
   head_.back().Forward(head_inputs_.back().data(), batch_, raw_.data());
 
   // Ranks: z = sort(raw) per plan when monotone (the gradient of a sort is the permutation).
@@ -101,7 +94,7 @@ at::Tensor FusedQuantileCritic::WeightedGradient(const at::Tensor& x, const at::
   const int64_t d = o.d_model, frames = o.frames, rows = batch_ * frames;
 
   // ∂ρ/∂raw: the weight of each rank lands on the head output that holds that rank.
-  Reserve(grad_raw_, batch_ * quantiles_);
+  nn::ReserveFloats(grad_raw_, batch_ * quantiles_);
   if (objective != nullptr) *objective = torch::empty({batch_}, torch::kFloat32);
   for (int64_t b = 0; b < batch_; ++b) {
     double rho = 0.0;
@@ -116,13 +109,13 @@ at::Tensor FusedQuantileCritic::WeightedGradient(const at::Tensor& x, const at::
   std::vector<float>* grad = &grad_raw_;
   std::vector<float>* below = &grad_head_;
   for (size_t i = head_.size(); i-- > 0;) {
-    Reserve(*below, batch_ * head_[i].in());
+    nn::ReserveFloats(*below, batch_ * head_[i].in());
     head_[i].BackwardInput(grad->data(), batch_, below->data());
     if (i > 0) nn::MishBackwardInto(head_pre_[i - 1].data(), below->data(), below->data(), batch_ * head_[i].in());
     std::swap(grad, below);
   }
   // The pooled half of the head input is the frame mean: each frame gets 1/T of its gradient.
-  Reserve(grad_h_, rows * d);
+  nn::ReserveFloats(grad_h_, rows * d);
   const float inv_frames = 1.0F / static_cast<float>(frames);
   for (int64_t b = 0; b < batch_; ++b) {
     const float* g = grad->data() + b * 2 * d;

@@ -10,10 +10,6 @@
 namespace rsd::nn {
 namespace {
 
-void Reserve(std::vector<float>& buffer, int64_t size) {
-  if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(static_cast<size_t>(size));
-}
-
 // h[r] += gate[b] ⊙ y[r], the gated residual of adaLN-Zero (b = r / frames).
 void GatedResidual(const float* y, const float* gate, int64_t stride, int64_t batch, int64_t frames, int64_t d,
                    float* h) {
@@ -26,30 +22,30 @@ void GatedResidual(const float* y, const float* gate, int64_t stride, int64_t ba
   }
 }
 
-// out[r] = x[r] ⊙ v[b] (b = r / frames), the gradient through a per-plan scale or gate.
+// out[r] = x[r] ⊙ (offset + v[b]) (b = r / frames): the gradient through a per-plan scale
+// (offset 1) or gate (offset 0).
 void ScaleRows(const float* x, const float* v, int64_t stride, float offset, int64_t batch, int64_t frames,
                int64_t d, float* out) {
-  for (int64_t b = 0; b < batch; ++b) {
-    const float* s = v + b * stride;
-    for (int64_t f = 0; f < frames; ++f) {
-      const int64_t r = b * frames + f;
-      for (int64_t j = 0; j < d; ++j) out[r * d + j] = x[r * d + j] * (offset + s[j]);
-    }
-  }
+  AffineRows(x, v, offset, nullptr, stride, batch, frames, d, out);
 }
 
 }  // namespace
 
-void ModulateRows(const float* xhat, const float* shift, const float* scale, int64_t stride, int64_t batch,
-                  int64_t frames, int64_t d, float* out) {
+void AffineRows(const float* x, const float* scale, float offset, const float* shift, int64_t stride,
+                int64_t batch, int64_t frames, int64_t d, float* out) {
   for (int64_t b = 0; b < batch; ++b) {
-    const float* sh = shift + b * stride;
     const float* sc = scale + b * stride;
+    const float* sh = shift != nullptr ? shift + b * stride : nullptr;
     for (int64_t f = 0; f < frames; ++f) {
       const int64_t r = b * frames + f;
-      for (int64_t j = 0; j < d; ++j) out[r * d + j] = xhat[r * d + j] * (1.0F + sc[j]) + sh[j];
+      for (int64_t j = 0; j < d; ++j) out[r * d + j] = x[r * d + j] * (offset + sc[j]) + (sh ? sh[j] : 0.0F);
     }
   }
+}
+
+void ModulateRows(const float* xhat, const float* shift, const float* scale, int64_t stride, int64_t batch,
+                  int64_t frames, int64_t d, float* out) {
+  AffineRows(xhat, scale, 1.0F, shift, stride, batch, frames, d, out);
 }
 
 bool FusedDitTrunk::Supported(const DitTrunkImpl& trunk) { return HasDirectSgemm() && AllFloat32Cpu(trunk); }
@@ -78,8 +74,8 @@ void FusedDitTrunk::TimeEmbedding(const float* t, int64_t batch, float* c) {
   // FourierEmbedding: [cos(2π t f), sin(2π t f)] → fc1 → mish → fc2.
   const int64_t nf = frequencies_.size(0);
   const float* f = frequencies_.data_ptr<float>();
-  Reserve(time_features_, batch * 2 * nf);
-  Reserve(time_hidden_, batch * time_fc1_.out());
+  ReserveFloats(time_features_, batch * 2 * nf);
+  ReserveFloats(time_hidden_, batch * time_fc1_.out());
   constexpr auto kTwoPi = static_cast<float>(2.0 * M_PI);
   for (int64_t b = 0; b < batch; ++b) {
     const float scaled = t[b] * kTwoPi;
@@ -107,7 +103,7 @@ void FusedDitTrunk::Forward(const float* x, const float* t, int64_t batch, float
     for (int64_t j = 0; j < d; ++j) h[r * d + j] += p[j];
   }
   TimeEmbedding(t, batch, c);
-  Reserve(c_silu_, batch * d);
+  ReserveFloats(c_silu_, batch * d);
   SiluInto(c, c_silu_.data(), batch * d);
   for (size_t i = 0; i < blocks_.size(); ++i) BlockForward(blocks_[i], batch, c_silu_.data(), h, record.blocks[i]);
 }
@@ -124,10 +120,10 @@ void FusedDitTrunk::BlockForward(Block& block, int64_t batch, const float* c_sil
   tape.xhat2.resize(rows * d);
   tape.rstd2.resize(rows);
   tape.hidden.resize(rows * width);
-  Reserve(modulated_, rows * d);
-  Reserve(attention_, rows * d);
-  Reserve(projected_, rows * d);
-  Reserve(activated_, rows * width);
+  ReserveFloats(modulated_, rows * d);
+  ReserveFloats(attention_, rows * d);
+  ReserveFloats(projected_, rows * d);
+  ReserveFloats(activated_, rows * width);
 
   float* m = tape.modulation.data();  // chunks of d: shift_a, scale_a, gate_a, shift_m, scale_m, gate_m
   block.modulation.Forward(c_silu, batch, m);
@@ -174,11 +170,11 @@ void FusedDitTrunk::BlockBackward(Block& block, int64_t batch, const DitTape::Bl
   const int64_t heads = options_.heads, hd = d / heads, width = block.fc1.out();
   const int64_t stride = 6 * d;
   const float* m = tape.modulation.data();
-  Reserve(grad_rows_, rows * d);
-  Reserve(grad_hidden_, rows * width);
-  Reserve(grad_qkv_, rows * 3 * d);
-  Reserve(grad_scores_, frames * frames);
-  Reserve(attention_, rows * d);
+  ReserveFloats(grad_rows_, rows * d);
+  ReserveFloats(grad_hidden_, rows * width);
+  ReserveFloats(grad_qkv_, rows * 3 * d);
+  ReserveFloats(grad_scores_, frames * frames);
+  ReserveFloats(attention_, rows * d);
   float* g = grad_rows_.data();
 
   // MLP branch, backwards: dh1 = dh2 + LN'ᵀ((1 + scale_m) ⊙ W1ᵀ(gelu' ⊙ W2ᵀ(gate_m ⊙ dh2))).
@@ -243,12 +239,12 @@ at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t) {
   const at::Tensor xc = x.to(torch::kFloat32).contiguous();
   const at::Tensor tc = t.to(torch::kFloat32).contiguous();
   const int64_t batch = x.size(0), d = o.d_model, rows = batch * o.frames;
-  Reserve(h_, rows * d);
-  Reserve(c_, batch * d);
-  Reserve(c_silu_, batch * d);
-  Reserve(modulation_, batch * 2 * d);
-  Reserve(normed_, rows * d);
-  Reserve(rstd_, rows);
+  ReserveFloats(h_, rows * d);
+  ReserveFloats(c_, batch * d);
+  ReserveFloats(c_silu_, batch * d);
+  ReserveFloats(modulation_, batch * 2 * d);
+  ReserveFloats(normed_, rows * d);
+  ReserveFloats(rstd_, rows);
   trunk_.Forward(xc.data_ptr<float>(), tc.data_ptr<float>(), batch, h_.data(), c_.data(), nullptr);
 
   // DitFinalLayer: output(LN(h)·(1 + scale) + shift), (shift, scale) = modulation(silu(c)).

@@ -85,6 +85,10 @@ class FusedDitDenoiser {
 
 // Shared by the denoiser's final layer and the trunk's blocks: out[r] = x̂[r]·(1 + scale[b]) + shift[b]
 // with b = r / frames; shift and scale are rows of a [B, stride] modulation array.
+// out[r] = x[r]·(offset + scale[b]) (+ shift[b] when shift is not null), b = r / frames: the one
+// per-plan broadcast that modulation (offset 1) and the gradients through scales and gates share.
+void AffineRows(const float* x, const float* scale, float offset, const float* shift, int64_t stride,
+                int64_t batch, int64_t frames, int64_t d, float* out);
 void ModulateRows(const float* xhat, const float* shift, const float* scale, int64_t stride, int64_t batch,
                   int64_t frames, int64_t d, float* out);
 

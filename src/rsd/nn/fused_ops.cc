@@ -31,6 +31,10 @@ constexpr double kLayerNormEps = 1e-6;  // as DitBlock's PlainLayerNorm
 
 bool HasDirectSgemm() { return ResolveSgemm() != nullptr; }
 
+void ReserveFloats(std::vector<float>& buffer, int64_t size) {
+  if (static_cast<int64_t>(buffer.size()) < size) buffer.resize(static_cast<size_t>(size));
+}
+
 void Sgemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, float alpha, const float* a,
            int64_t lda, const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
   const CblasSgemmFn fn = ResolveSgemm();

@@ -15,8 +15,12 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace rsd::nn {
+
+// Grows `buffer` to at least `size` floats (never shrinks): the fused path's reusable work arrays.
+void ReserveFloats(std::vector<float>& buffer, int64_t size);
 
 // Whether a direct single-precision GEMM was found in the loaded BLAS (OpenBLAS, MKL, …).
 bool HasDirectSgemm();
