@@ -110,6 +110,52 @@ TEST(Sampler, FrameZeroEqualsStateExactlyAfterGuidedSampling) {
   }
 }
 
+// A guide that reads x̂_0, records what it was shown and returns a fixed gradient g0 (zero on frame 0).
+class CleanEstimateGuide : public Guide {
+ public:
+  explicit CleanEstimateGuide(at::Tensor g0) : g0_(std::move(g0)) {}
+  at::Tensor Gradient(const at::Tensor& x, const at::Tensor&) override {
+    seen.push_back(x.clone());
+    return g0_;
+  }
+  bool ReadsCleanEstimate() const override { return true; }
+  std::vector<at::Tensor> seen;
+
+ private:
+  at::Tensor g0_;
+};
+
+// A linear denoiser ε̂ = c·x has ∂ε̂/∂x = c·I, so x̂_0 = (1 − σc)·x/α and the guide's g0 must reach
+// x_t as (1 − σc)·g0/α. One deterministic DDIM step to t = 0 then returns x̂_0 + w·σ²·(1 − σc)·g0/α²
+// (ε̃ = ε̂ − w·σ·∇_{x_t}ρ). The guide is shown x̂_0 with frame 0 reset to the state.
+TEST(Sampler, CleanEstimateGuideIsCarriedBackThroughTheDenoisersJacobian) {
+  const NoiseSchedule s(ScheduleOptions{});
+  constexpr double kC = 0.5;
+  const Denoiser linear = [](const at::Tensor& x, const at::Tensor&) { return kC * x; };
+  int vjp_calls = 0;
+  const DenoiserVjp vjp = [&](const at::Tensor& v) {
+    ++vjp_calls;
+    return kC * v;
+  };
+  const at::Tensor state = torch::randn({3, 2});
+  at::Tensor g0 = torch::randn({3, 5, 2});
+  g0.select(1, 0).zero_();
+  SamplerOptions options;
+  options.steps = 1;
+  options.guide_scale = 0.7;
+  CleanEstimateGuide guide(g0);
+  at::Generator gen = at::detail::createCPUGenerator(2);
+  const at::Tensor out = SamplePlans(s, linear, state, 5, options, &guide, gen, nullptr, &vjp);
+  ASSERT_EQ(guide.seen.size(), 1U);
+  EXPECT_EQ(vjp_calls, 1);
+  EXPECT_TRUE(torch::equal(guide.seen[0].select(1, 0), state));
+  const double t = s.SamplingTimes(1)[0], alpha = s.Alpha(t), sigma = s.Sigma(t);
+  const at::Tensor expected = guide.seen[0] + 0.7 * sigma * sigma * (1 - sigma * kC) / (alpha * alpha) * g0;
+  EXPECT_TRUE(torch::allclose(out.narrow(1, 1, 4), expected.narrow(1, 1, 4), 1e-3, 1e-3));
+  EXPECT_TRUE(torch::equal(out.select(1, 0), state));
+  RSD_EXPECT_ERROR(SamplePlans(s, linear, state, 5, options, &guide, gen), "vector-Jacobian product");
+}
+
 TEST(Sampler, SameGeneratorSeedSamePlans) {
   const NoiseSchedule s(ScheduleOptions{});
   const Denoiser shrink = [](const at::Tensor& x, const at::Tensor&) { return 0.5 * x; };

@@ -86,6 +86,31 @@ TEST(FusedDit, DenoiserMatchesTheModule) {
   });
 }
 
+// The denoiser's vector–Jacobian product (guidance on x̂_0) against autograd through the module.
+TEST(FusedDit, DenoiserInputJacobianMatchesAutograd) {
+  if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
+  PerKernel().Run([&] {
+    torch::manual_seed(1);
+    DitDenoiser denoiser(SmallDit(3, 9));
+    RandomizeWeights(*denoiser, 0.2);
+    for (at::Tensor& p : denoiser->parameters()) p.requires_grad_(false);
+    FusedDitDenoiser fused(*denoiser);
+    const at::Tensor x = torch::randn({4, 9, 3});
+    const at::Tensor t = torch::rand({4});
+    const at::Tensor v = torch::randn({4, 9, 3});
+    RSD_EXPECT_ERROR(fused.BackwardInput(v), "needs a Forward");
+    const at::Tensor eps = fused.Forward(x, t, /*record=*/true);
+    const at::Tensor vjp = fused.BackwardInput(v);
+    const at::Tensor input = x.clone().requires_grad_(true);
+    const at::Tensor reference_eps = denoiser->forward(input, t);
+    const at::Tensor reference = torch::autograd::grad({reference_eps}, {input}, {v})[0];
+    EXPECT_LT(RelativeError(eps, reference_eps.detach()), kRelativeTolerance);
+    EXPECT_LT(RelativeError(vjp, reference), kRelativeTolerance);
+    fused.Forward(x, t);  // a forward without recording leaves nothing to differentiate
+    RSD_EXPECT_ERROR(fused.BackwardInput(v), "needs a Forward");
+  });
+}
+
 TEST(FusedDit, FollowsInPlaceWeightUpdates) {
   if (!HasDirectSgemm()) GTEST_SKIP() << "no cblas_sgemm in the loaded BLAS";
   PerKernel().Run([&] {

@@ -2,11 +2,13 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
 #include <fstream>
 
 #include "branch_task.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/config.h"
 #include "rsd/data/window_sampler.h"
 #include "rsd/risk/risk_measure.h"
 #include "test_util.h"
@@ -136,6 +138,80 @@ TEST(RsDiffuserPlanning, ActionChunkDecodesConsecutivePlannedStates) {
   EXPECT_TRUE(torch::equal(one.action_chunk.select(1, 0), one.actions));
   p.execute = b.options().horizon + 1;
   RSD_EXPECT_ERROR(b.SetPlanOptions(p), "plan.execute");
+}
+
+// The branch task with infos/risky set on the risky branch's frames past its first half (x < −0.5).
+data::OfflineDataset BranchWithRiskyFrames(uint64_t seed, int episodes) {
+  data::OfflineDataset d = testing::BranchDataset(seed, episodes);
+  d.infos["risky"].assign(d.size(), 0.0F);
+  for (int64_t row = 0; row < d.size(); ++row) d.infos["risky"][row] = d.Observation(row)[0] < -0.5F ? 1.0F : 0.0F;
+  return d;
+}
+
+// critic_input, critic_risky_head and the head's weights live in the model file: a reloaded model
+// plans exactly as the trained one, and the fused and LibTorch paths agree in clean-critic mode.
+TEST(RsDiffuserTraining, CleanCriticWithRiskyHeadRoundTripsAndBothKernelPathsAgree) {
+  testing::TempDir dir;
+  RsDiffuserOptions o = testing::SmallOptions(6);
+  o.model.critic_input = "clean";
+  o.model.critic_risky_head = 0.5;
+  o.train.critic_risky_fraction = 0.5;
+  TrainRsDiffuser(BranchWithRiskyFrames(2, 20), o, dir / "run", false);
+  RsDiffuser a = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  EXPECT_EQ(a.options().critic_input, "clean");
+  EXPECT_DOUBLE_EQ(a.options().critic_risky_head, 0.5);
+  EXPECT_NE(a.critic()->named_parameters().find("frame_flag_head.weight"), nullptr);
+  a.SaveWeights(dir / "copy");
+  RsDiffuser b = RsDiffuser::LoadWeights(dir / "copy");
+  RsDiffuser c = RsDiffuser::LoadWeights(dir / "copy");
+  PlanOptions p;
+  p.risk = "cvar:0.1";
+  p.sampler.guide_scale = 3.0;
+  p.candidates = 2;
+  a.SetPlanOptions(p);
+  b.SetPlanOptions(p);
+  p.fused = false;
+  c.SetPlanOptions(p);
+  for (RsDiffuser* m : {&a, &b, &c}) m->SetInferenceSeed(5);
+  const at::Tensor obs = torch::zeros({3, 2});
+  const PlanResult ra = a.Plan(obs), rb = b.Plan(obs), rc = c.Plan(obs);
+  EXPECT_TRUE(torch::equal(ra.plans, rb.plans));
+  EXPECT_TRUE(torch::allclose(ra.plans, rc.plans, 1e-4, 1e-4));
+}
+
+// The auxiliary head learns which frames are risky: after 300 steps its cross-entropy on clean
+// windows is under a third of the base rate's entropy (what logits that ignore the input reach).
+TEST(RsDiffuserTraining, RiskyHeadLearnsWhichFramesAreRisky) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = BranchWithRiskyFrames(4, 40);
+  RsDiffuserOptions o = testing::SmallOptions(300);
+  o.model.critic_risky_head = 1.0;
+  TrainRsDiffuser(d, o, dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  data::WindowSampler sampler(d, testing::kBranchLength, std::vector<double>(d.size(), 0.0), model.shape().normalizer, 0);
+  sampler.SetFrameFlags(d.infos.at("risky"));
+  std::vector<int64_t> rows(d.size());
+  for (int64_t t = 0; t < d.size(); ++t) rows[t] = t;
+  const data::PlanBatch b = sampler.Gather(rows);
+  torch::NoGradGuard no_grad;
+  const at::Tensor t = torch::full({b.plan.size(0)}, o.model.schedule.t_min, torch::kFloat32);
+  const at::Tensor logits = model.critic()->ForwardWithFrameFlags(b.plan, t).second;
+  const double bce = torch::binary_cross_entropy_with_logits(logits, b.frame_flags).item<double>();
+  const double q = b.frame_flags.mean().item<double>();
+  const double entropy = -(q * std::log(q) + (1 - q) * std::log(1 - q));
+  EXPECT_LT(bce, entropy / 3) << "base rate " << q;
+}
+
+TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
+  testing::TempDir dir;
+  RsDiffuserOptions o = testing::SmallOptions(2);
+  o.train.critic_risky_fraction = 0.5;
+  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "a", false), "need infos/risky");
+  o.train.critic_risky_fraction = 0.0;
+  o.model.critic_risky_head = 1.0;
+  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "b", false), "need infos/risky");
+  core::Config bad = core::Config::FromString("[model]\ncritic_input = \"blurry\"\n");
+  RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad), "model.critic_input");
 }
 
 TEST(RsDiffuserErrors, DatasetDimensionsMustMatchCheckpoint) {

@@ -14,10 +14,25 @@ QuantileCriticImpl::QuantileCriticImpl(const QuantileCriticOptions& options) : o
   const int64_t d = options.trunk.d_model;
   head_ = register_module(
       "head", nn::Mlp(nn::MlpOptions{2 * d, d, options.quantiles, 1, "mish"}));
+  if (options.frame_flag_head) {
+    frame_flag_head_ = register_module("frame_flag_head", torch::nn::Linear(d, 1));
+  }
 }
 
 at::Tensor QuantileCriticImpl::forward(const at::Tensor& x, const at::Tensor& t) {
   auto [h, c] = trunk_->forward(x, t);
+  return Quantiles(h, c);
+}
+
+std::pair<at::Tensor, at::Tensor> QuantileCriticImpl::ForwardWithFrameFlags(const at::Tensor& x,
+                                                                           const at::Tensor& t) {
+  auto [h, c] = trunk_->forward(x, t);
+  at::Tensor logits;
+  if (frame_flag_head_) logits = frame_flag_head_->forward(h).squeeze(-1);  // [B, H+1]
+  return {Quantiles(h, c), logits};
+}
+
+at::Tensor QuantileCriticImpl::Quantiles(const at::Tensor& h, const at::Tensor& c) {
   const at::Tensor raw = head_->forward(torch::cat({h.mean(1), c}, -1));  // [B, N]
   if (!options_.monotone) return raw;
   // Sorting is a permutation, so gradients pass through unchanged to whichever head output holds

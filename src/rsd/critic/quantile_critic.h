@@ -16,6 +16,8 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
+#include <utility>
+
 #include "rsd/nn/dit.h"
 #include "rsd/nn/mlp.h"
 
@@ -25,12 +27,19 @@ struct QuantileCriticOptions {
   nn::DitOptions trunk;   // its own width and depth (in_dim, frames from the task)
   int64_t quantiles = 32;  // N
   bool monotone = true;    // non-crossing quantiles (sorted head outputs)
+  // Beyond the paper: a per-frame logit head on the trunk's frame features, trained (by the
+  // trainer, model.critic_risky_head) to tell which frames of the clean plan are risky. It only
+  // shapes what the trunk encodes; the quantiles and guidance never read it.
+  bool frame_flag_head = false;
 };
 
 class QuantileCriticImpl : public torch::nn::Module {
  public:
   explicit QuantileCriticImpl(const QuantileCriticOptions& options);
   at::Tensor forward(const at::Tensor& x, const at::Tensor& t);  // → [B, N]
+  // The quantiles [B, N] and, with frame_flag_head, the per-frame flag logits [B, H+1] from one
+  // trunk pass (undefined tensor without the head).
+  std::pair<at::Tensor, at::Tensor> ForwardWithFrameFlags(const at::Tensor& x, const at::Tensor& t);
   const QuantileCriticOptions& options() const { return options_; }
   nn::DitTrunk trunk() const { return trunk_; }
 
@@ -38,6 +47,9 @@ class QuantileCriticImpl : public torch::nn::Module {
   QuantileCriticOptions options_;
   nn::DitTrunk trunk_{nullptr};
   nn::Mlp head_{nullptr};
+  torch::nn::Linear frame_flag_head_{nullptr};
+
+  at::Tensor Quantiles(const at::Tensor& h, const at::Tensor& c);
 };
 TORCH_MODULE(QuantileCritic);
 

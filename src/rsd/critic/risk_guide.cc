@@ -31,15 +31,21 @@ class FrozenParameters {
 
 }  // namespace
 
-RiskGuide::RiskGuide(QuantileCritic critic, risk::RiskMeasure measure, bool fused)
-    : critic_(std::move(critic)), measure_(measure) {
+RiskGuide::RiskGuide(QuantileCritic critic, risk::RiskMeasure measure, bool fused,
+                     std::optional<double> clean_time)
+    : critic_(std::move(critic)), measure_(measure), clean_time_(clean_time) {
   if (fused && FusedQuantileCritic::Supported(*critic_)) {
     fused_.emplace(*critic_);
     weights_ = measure_.Weights(static_cast<int>(critic_->options().quantiles));
   }
 }
 
-at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& t) {
+at::Tensor RiskGuide::CriticTime(const at::Tensor& t) const {
+  return clean_time_ ? torch::full_like(t, *clean_time_) : t;
+}
+
+at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& noise_time) {
+  const at::Tensor t = CriticTime(noise_time);
   if (fused_) {
     at::Tensor grad = fused_->WeightedGradient(x, t, weights_);
     grad.select(1, 0).zero_();
@@ -54,8 +60,9 @@ at::Tensor RiskGuide::Gradient(const at::Tensor& x, const at::Tensor& t) {
   return grad;
 }
 
-at::Tensor RiskGuide::Objective(const at::Tensor& x, const at::Tensor& t) {
+at::Tensor RiskGuide::Objective(const at::Tensor& x, const at::Tensor& noise_time) {
   torch::NoGradGuard no_grad;
+  const at::Tensor t = CriticTime(noise_time);
   return measure_.Apply(fused_ ? fused_->Quantiles(x, t) : critic_->forward(x, t));
 }
 

@@ -19,8 +19,13 @@ namespace rsd::critic {
 
 class RiskGuide : public diffusion::Guide {
  public:
-  RiskGuide(QuantileCritic critic, risk::RiskMeasure measure, bool fused = true);
+  // With `clean_time`, the critic was trained on clean plans (model.critic_input = "clean"): the
+  // guide asks the sampler for x̂_0 and evaluates the critic on it at that diffusion time (t_min)
+  // whatever the sampling step's t.
+  RiskGuide(QuantileCritic critic, risk::RiskMeasure measure, bool fused = true,
+            std::optional<double> clean_time = std::nullopt);
   at::Tensor Gradient(const at::Tensor& x, const at::Tensor& t) override;
+  bool ReadsCleanEstimate() const override { return clean_time_.has_value(); }
   // ρ_α of the critic's quantiles for x at t, without gradients: [B].
   at::Tensor Objective(const at::Tensor& x, const at::Tensor& t);
   const risk::RiskMeasure& measure() const { return measure_; }
@@ -31,6 +36,9 @@ class RiskGuide : public diffusion::Guide {
   risk::RiskMeasure measure_;
   std::optional<FusedQuantileCritic> fused_;
   std::vector<double> weights_;  // measure_.Weights(N), for the fused path
+  std::optional<double> clean_time_;
+
+  at::Tensor CriticTime(const at::Tensor& t) const;
 };
 
 }  // namespace rsd::critic

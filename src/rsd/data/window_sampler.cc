@@ -48,14 +48,60 @@ WindowSampler::WindowSampler(const OfflineDataset& dataset, int horizon,
   normalizer.NormalizeInPlace(normalized_next_);
 }
 
+void WindowSampler::SetFrameFlags(std::vector<float> flags) {
+  RSD_CHECK(static_cast<int64_t>(flags.size()) == size(), "frame flags have {} rows, the dataset {}",
+            flags.size(), size());
+  for (float& f : flags) f = f != 0.0F ? 1.0F : 0.0F;
+  frame_flags_ = std::move(flags);
+}
+
+void WindowSampler::EmphasizeFlaggedWindows(const std::vector<float>& flags, double fraction) {
+  RSD_CHECK(static_cast<int64_t>(flags.size()) == size(), "window flags have {} rows, the dataset {}",
+            flags.size(), size());
+  RSD_CHECK(fraction >= 0.0 && fraction <= 1.0,
+            "the fraction of flagged windows per batch must lie in [0, 1], got {}", fraction);
+  flagged_windows_.clear();
+  // A window at t shows rows t … min(t + H, episode end − 1); scanning backwards, `next_flag` is
+  // the first flagged row at or after t within the episode.
+  int64_t next_flag = -1;
+  for (int64_t t = size() - 1; t >= 0; --t) {
+    if (t + 1 == episode_end_[t]) next_flag = -1;  // last row of an episode
+    if (flags[t] != 0.0F) next_flag = t;
+    if (next_flag >= 0 && next_flag <= t + horizon_) flagged_windows_.push_back(t);
+  }
+  std::reverse(flagged_windows_.begin(), flagged_windows_.end());
+  RSD_CHECK(fraction == 0.0 || !flagged_windows_.empty(),
+            "no window of the dataset holds a flagged (risky) row, so none can be emphasized; set "
+            "train.critic_risky_fraction = 0");
+  flagged_fraction_ = fraction;
+}
+
 PlanBatch WindowSampler::Sample(int batch_size) {
   RSD_CHECK(batch_size > 0, "batch size must be positive, got {}", batch_size);
   std::vector<int64_t> rows(batch_size);
   for (auto& r : rows) r = static_cast<int64_t>(rng_.UniformInt(static_cast<uint64_t>(size())));
+  return SampleRows(std::move(rows));
+}
+
+PlanBatch WindowSampler::SampleEmphasized(int batch_size) {
+  RSD_CHECK(batch_size > 0, "batch size must be positive, got {}", batch_size);
+  std::vector<int64_t> rows(batch_size);
+  const auto flagged = static_cast<uint64_t>(flagged_windows_.size());
+  for (auto& r : rows) {
+    if (flagged > 0 && rng_.Uniform() < flagged_fraction_) {
+      r = flagged_windows_[rng_.UniformInt(flagged)];
+    } else {
+      r = static_cast<int64_t>(rng_.UniformInt(static_cast<uint64_t>(size())));
+    }
+  }
+  return SampleRows(std::move(rows));
+}
+
+PlanBatch WindowSampler::SampleRows(std::vector<int64_t> rows) {
   PlanBatch batch = Gather(rows);
   if (resampler_) {
     float* ret = batch.returns.data_ptr<float>();
-    for (int i = 0; i < batch_size; ++i) ret[i] = static_cast<float>(resampler_->SampleReturn(rows[i], rng_));
+    for (size_t i = 0; i < rows.size(); ++i) ret[i] = static_cast<float>(resampler_->SampleReturn(rows[i], rng_));
   }
   return batch;
 }
@@ -74,6 +120,11 @@ PlanBatch WindowSampler::Gather(const std::vector<int64_t>& rows) const {
   float* act = batch.action.data_ptr<float>();
   float* next = batch.next_state.data_ptr<float>();
   float* has_next = batch.has_next.data_ptr<float>();
+  float* flags = nullptr;
+  if (!frame_flags_.empty()) {
+    batch.frame_flags = torch::empty({b, frames}, torch::kFloat32);
+    flags = batch.frame_flags.data_ptr<float>();
+  }
   const size_t row_bytes = obs_dim_ * sizeof(float);
   for (int64_t i = 0; i < b; ++i) {
     const int64_t t = rows[i];
@@ -84,6 +135,7 @@ PlanBatch WindowSampler::Gather(const std::vector<int64_t>& rows) const {
       const int64_t source = std::min(t + h, last);
       std::memcpy(plan + (i * frames + h) * obs_dim_, normalized_obs_.data() + source * obs_dim_,
                   row_bytes);
+      if (flags != nullptr) flags[i * frames + h] = frame_flags_[source];
     }
     ret[i] = static_cast<float>(returns_to_go_[t]);
     std::memcpy(act + i * act_dim_, actions_.data() + t * act_dim_, act_dim_ * sizeof(float));

@@ -28,6 +28,7 @@ struct PlanBatch {
   at::Tensor action;    // [B, act_dim] float32, a_t
   at::Tensor next_state;  // [B, obs_dim] float32, normalized s_{t+1} (real one where has_next)
   at::Tensor has_next;  // [B] float32, 1 where s_{t+1} is a real next state for inverse dynamics
+  at::Tensor frame_flags;  // [B, H+1] float32 0/1 per frame (SetFrameFlags), else undefined
   std::vector<int64_t> rows;  // the dataset rows t
 };
 
@@ -40,8 +41,23 @@ class WindowSampler {
   // redrawn (PenaltyResampler) instead of the stored return-to-go; the draws use rng().
   void ResamplePenalties(PenaltyResampler resampler) { resampler_ = std::move(resampler); }
 
+  // Per-row 0/1 flags (e.g. infos/risky, [S]) that batches carry per frame as frame_flags; frames
+  // past an episode's end repeat its last row's flag, as they repeat its state.
+  void SetFrameFlags(std::vector<float> flags);
+
+  // Marks the windows that hold at least one flagged row (flags [S], e.g. infos/risky) among the
+  // frames they show, so SampleEmphasized can draw them with probability `fraction`.
+  void EmphasizeFlaggedWindows(const std::vector<float>& flags, double fraction);
+  // Rows of the windows EmphasizeFlaggedWindows marked (ascending).
+  const std::vector<int64_t>& flagged_windows() const { return flagged_windows_; }
+
   // Uniformly random rows t (every row starts a valid window).
   PlanBatch Sample(int batch_size);
+  // Like Sample, but each window is, with probability `fraction`, one of the flagged windows
+  // (uniformly among them) instead of a uniformly random row. Selection depends only on the
+  // window's own rows, so the return law given a clean window is unchanged; what changes is how
+  // often the critic sees the rare windows (the trainer's train.critic_risky_fraction).
+  PlanBatch SampleEmphasized(int batch_size);
   // The windows that start at the given rows, with the stored returns-to-go.
   PlanBatch Gather(const std::vector<int64_t>& rows) const;
 
@@ -62,7 +78,12 @@ class WindowSampler {
   std::vector<double> returns_to_go_;   // [S]
   std::vector<int64_t> episode_end_;    // [S]
   std::optional<PenaltyResampler> resampler_;
+  std::vector<float> frame_flags_;  // [S] or empty
+  std::vector<int64_t> flagged_windows_;
+  double flagged_fraction_ = 0.0;
   core::Rng rng_;
+
+  PlanBatch SampleRows(std::vector<int64_t> rows);
 };
 
 }  // namespace rsd::data

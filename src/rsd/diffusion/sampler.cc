@@ -11,7 +11,8 @@ namespace rsd::diffusion {
 
 at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
                        const at::Tensor& state, int64_t frames, const SamplerOptions& options,
-                       Guide* guide, at::Generator& generator, SamplerCounts* counts) {
+                       Guide* guide, at::Generator& generator, SamplerCounts* counts,
+                       const DenoiserVjp* denoiser_vjp) {
   RSD_CHECK(options.kind == "ddim" || options.kind == "ddpm",
             "sampler '{}' is unknown; use ddim or ddpm", options.kind);
   RSD_CHECK(options.eta >= 0.0 && options.eta <= 1.0, "DDIM eta must lie in [0, 1], got {}", options.eta);
@@ -19,6 +20,9 @@ at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
             options.temperature);
   const int64_t b = state.size(0), d = state.size(1);
   const bool guided = guide != nullptr && options.guide_scale != 0.0;
+  const bool on_clean_estimate = guided && guide->ReadsCleanEstimate();
+  RSD_CHECK(!on_clean_estimate || denoiser_vjp != nullptr,
+            "guidance on the clean estimate x̂_0 needs the denoiser's vector-Jacobian product");
   const std::vector<double> times = schedule.SamplingTimes(options.steps);
 
   at::Tensor x = torch::randn({b, frames, d}, generator, torch::kFloat32) * options.temperature;
@@ -36,7 +40,15 @@ at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
     }
     if (counts != nullptr) ++counts->denoiser_calls;
     at::Tensor grad;
-    if (guided) {
+    if (on_clean_estimate) {
+      at::Tensor x0 = (x - sigma_t * eps) / alpha_t;
+      x0.select(1, 0).copy_(x.select(1, 0));  // the condition s_t, as inpainted into x
+      const at::Tensor g0 = guide->Gradient(x0, t_batch).detach();  // frame 0 zero
+      // ∂x̂_0/∂x_t = (I − σ_t·∂ε̂/∂x_t)/α_t, applied to g0 from the left.
+      grad = (g0 - sigma_t * (*denoiser_vjp)(g0)) / alpha_t;
+      grad.select(1, 0).zero_();
+      if (counts != nullptr) ++counts->guide_calls;
+    } else if (guided) {
       grad = guide->Gradient(x, t_batch).detach();
       if (counts != nullptr) ++counts->guide_calls;
     }

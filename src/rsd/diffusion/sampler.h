@@ -23,6 +23,8 @@ namespace rsd::diffusion {
 
 // ε_θ(x_t, t): x [B, T, D], t [B] → ε̂ [B, T, D].
 using Denoiser = std::function<at::Tensor(const at::Tensor& x, const at::Tensor& t)>;
+// v [B, T, D] → vᵀ·∂ε̂/∂x at the denoiser's most recent call: [B, T, D].
+using DenoiserVjp = std::function<at::Tensor(const at::Tensor& v)>;
 
 // Supplies g = ∇_x ρ(x_t, t) at each sampling step (frame 0's entry must be zero).
 class Guide {
@@ -30,6 +32,14 @@ class Guide {
   virtual ~Guide() = default;
   // x [B, T, D], t [B] → g [B, T, D].
   virtual at::Tensor Gradient(const at::Tensor& x, const at::Tensor& t) = 0;
+  // True when the guide scores the denoiser's clean estimate x̂_0 = (x_t − σ_t ε̂)/α_t (frame 0
+  // reset to the condition) instead of x_t: the sampler passes x̂_0 to Gradient and carries the
+  // result back to x_t through x̂_0's Jacobian, ∇_{x_t} ρ = (g0 − σ_t·g0ᵀ∂ε̂/∂x_t)/α_t with the
+  // denoiser's vector–Jacobian product (DenoiserVjp; "universal guidance", Bansal et al. 2023).
+  // Both cheaper stand-ins for that Jacobian fail (session 7, docs/results/pointmass_cpu.md):
+  // I/α_t (ε̂ held fixed) explodes at the first steps; α_t I (unit-Gaussian data) vanishes there,
+  // just where the plan's coarse shape is chosen, and lost the branch test's safe branch.
+  virtual bool ReadsCleanEstimate() const { return false; }
 };
 
 struct SamplerOptions {
@@ -46,9 +56,11 @@ struct SamplerCounts {
   int64_t guide_calls = 0;
 };
 
-// Samples plans [B, frames, D] conditioned on state [B, D].
+// Samples plans [B, frames, D] conditioned on state [B, D]. A guide that ReadsCleanEstimate needs
+// `denoiser_vjp` (the Jacobian of the denoiser's most recent call).
 at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
                        const at::Tensor& state, int64_t frames, const SamplerOptions& options,
-                       Guide* guide, at::Generator& generator, SamplerCounts* counts = nullptr);
+                       Guide* guide, at::Generator& generator, SamplerCounts* counts = nullptr,
+                       const DenoiserVjp* denoiser_vjp = nullptr);
 
 }  // namespace rsd::diffusion

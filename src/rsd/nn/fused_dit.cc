@@ -230,7 +230,7 @@ FusedDitDenoiser::FusedDitDenoiser(const DitDenoiserImpl& denoiser) : trunk_(*de
   final_output_ = PackedLinear(BindLinear(denoiser, "final.output"));
 }
 
-at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t) {
+at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t, bool record) {
   const DitOptions& o = trunk_.options();
   RSD_CHECK(x.dim() == 3 && x.size(1) == o.frames && x.size(2) == o.in_dim && t.dim() == 1 &&
                 t.size(0) == x.size(0),
@@ -245,17 +245,41 @@ at::Tensor FusedDitDenoiser::Forward(const at::Tensor& x, const at::Tensor& t) {
   ReserveFloats(modulation_, batch * 2 * d);
   ReserveFloats(normed_, rows * d);
   ReserveFloats(rstd_, rows);
-  trunk_.Forward(xc.data_ptr<float>(), tc.data_ptr<float>(), batch, h_.data(), c_.data(), nullptr);
+  trunk_.Forward(xc.data_ptr<float>(), tc.data_ptr<float>(), batch, h_.data(), c_.data(),
+                 record ? &tape_ : nullptr);
+  recorded_batch_ = record ? batch : -1;
 
   // DitFinalLayer: output(LN(h)·(1 + scale) + shift), (shift, scale) = modulation(silu(c)).
   SiluInto(c_.data(), c_silu_.data(), batch * d);
   final_modulation_.Forward(c_silu_.data(), batch, modulation_.data());
   LayerNormRows(h_.data(), rows, d, normed_.data(), rstd_.data());
+  if (record) xhat_.assign(normed_.begin(), normed_.begin() + rows * d);
   ModulateRows(normed_.data(), modulation_.data(), modulation_.data() + d, 2 * d, batch, o.frames, d,
                normed_.data());
   at::Tensor eps = torch::empty({batch, o.frames, o.in_dim}, torch::kFloat32);
   final_output_.Forward(normed_.data(), rows, eps.data_ptr<float>());
   return eps;
+}
+
+at::Tensor FusedDitDenoiser::BackwardInput(const at::Tensor& v) {
+  const DitOptions& o = trunk_.options();
+  const int64_t batch = recorded_batch_;
+  RSD_CHECK(batch > 0, "fused DiT: BackwardInput needs a Forward(x, t, record = true) before it");
+  RSD_CHECK(v.dim() == 3 && v.size(0) == batch && v.size(1) == o.frames && v.size(2) == o.in_dim,
+            "fused DiT: BackwardInput expects v [{}, {}, {}], got [{}]", batch, o.frames, o.in_dim,
+            fmt::join(v.sizes(), ", "));
+  const at::Tensor vc = v.to(torch::kFloat32).contiguous();
+  const int64_t d = o.d_model, rows = batch * o.frames;
+  // Back through output(), then the modulation (scale depends on t only: d x̂ = d normed·(1 + scale)),
+  // then the LayerNorm, into the trunk.
+  ReserveFloats(grad_normed_, rows * d);
+  final_output_.BackwardInput(vc.data_ptr<float>(), rows, grad_normed_.data());
+  AffineRows(grad_normed_.data(), modulation_.data() + d, 1.0F, nullptr, 2 * d, batch, o.frames, d,
+             grad_normed_.data());
+  LayerNormRowsBackward(xhat_.data(), rstd_.data(), grad_normed_.data(), rows, d, grad_normed_.data(), false);
+  at::Tensor dx = torch::empty({batch, o.frames, o.in_dim}, torch::kFloat32);
+  trunk_.BackwardInput(tape_, batch, grad_normed_.data(), dx.data_ptr<float>());
+  return dx;
 }
 
 }  // namespace rsd::nn

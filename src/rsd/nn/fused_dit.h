@@ -74,13 +74,20 @@ class FusedDitDenoiser {
  public:
   static bool Supported(const DitDenoiserImpl& denoiser);
   explicit FusedDitDenoiser(const DitDenoiserImpl& denoiser);
-  // x [B, T, in_dim], t [B] (float32) → ε̂ [B, T, in_dim].
-  at::Tensor Forward(const at::Tensor& x, const at::Tensor& t);
+  // x [B, T, in_dim], t [B] (float32) → ε̂ [B, T, in_dim]. With `record`, keeps what
+  // BackwardInput needs (one more copy of the final LayerNorm's x̂ and the trunk's tape).
+  at::Tensor Forward(const at::Tensor& x, const at::Tensor& t, bool record = false);
+  // v [B, T, in_dim] → vᵀ·∂ε̂/∂x [B, T, in_dim] at the last Forward(…, record = true): the
+  // vector–Jacobian product that guidance on x̂_0 needs (diffusion::DenoiserVjp).
+  at::Tensor BackwardInput(const at::Tensor& v);
 
  private:
   FusedDitTrunk trunk_;
   PackedLinear final_modulation_, final_output_;
   std::vector<float> h_, c_, c_silu_, modulation_, normed_, rstd_;
+  DitTape tape_;
+  std::vector<float> xhat_, grad_normed_;
+  int64_t recorded_batch_ = -1;  // batch of the last recording forward, -1: none
 };
 
 // Shared by the denoiser's final layer and the trunk's blocks: out[r] = x̂[r]·(1 + scale[b]) + shift[b]

@@ -21,6 +21,8 @@ nlohmann::json ModelOptionsToJson(const ModelOptions& o) {
           {"critic_d_model", o.critic_d_model},
           {"critic_depth", o.critic_depth},
           {"critic_heads", o.critic_heads},
+          {"critic_risky_head", o.critic_risky_head},
+          {"critic_input", o.critic_input},
           {"quantiles", o.quantiles},
           {"monotone_quantiles", o.monotone_quantiles},
           {"kappa", o.kappa},
@@ -44,6 +46,9 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& j) {
   o.critic_d_model = j.at("critic_d_model");
   o.critic_depth = j.at("critic_depth");
   o.critic_heads = j.at("critic_heads");
+  // Absent in models saved before they existed.
+  o.critic_risky_head = j.value("critic_risky_head", 0.0);
+  o.critic_input = j.value("critic_input", std::string("noisy"));
   o.quantiles = j.at("quantiles");
   o.monotone_quantiles = j.at("monotone_quantiles");
   o.kappa = j.at("kappa");

@@ -15,6 +15,12 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   m.planner_heads = c.GetInt("model.planner_heads", m.planner_heads);
   m.critic_d_model = c.GetInt("model.critic_d_model", m.critic_d_model);
   m.critic_depth = c.GetInt("model.critic_depth", m.critic_depth);
+  m.critic_input = c.GetString("model.critic_input", m.critic_input);
+  RSD_CHECK(m.critic_input == "noisy" || m.critic_input == "clean",
+            "model.critic_input must be \"noisy\" (the paper) or \"clean\", got \"{}\"", m.critic_input);
+  m.critic_risky_head = c.GetDouble("model.critic_risky_head", m.critic_risky_head);
+  RSD_CHECK(m.critic_risky_head >= 0.0, "model.critic_risky_head is a loss weight (0 = off), got {}",
+            m.critic_risky_head);
   m.critic_heads = c.GetInt("model.critic_heads", m.critic_heads);
   m.quantiles = c.GetInt("model.quantiles", m.quantiles);
   m.monotone_quantiles = c.GetBool("model.monotone_quantiles", m.monotone_quantiles);
@@ -40,6 +46,9 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   t.seed = static_cast<uint64_t>(c.GetInt("train.seed", static_cast<int64_t>(t.seed)));
   t.threads = static_cast<int>(c.GetInt("train.threads", t.threads));
   t.resample_penalties = c.GetBool("train.resample_penalties", t.resample_penalties);
+  t.critic_risky_fraction = c.GetDouble("train.critic_risky_fraction", t.critic_risky_fraction);
+  RSD_CHECK(t.critic_risky_fraction >= 0.0 && t.critic_risky_fraction <= 1.0,
+            "train.critic_risky_fraction must lie in [0, 1] (0 = off), got {}", t.critic_risky_fraction);
   if (c.Has("train.penalty_probability")) t.penalty_probability = c.GetDouble("train.penalty_probability", 0.0);
 
   PlanOptions& p = o.plan;

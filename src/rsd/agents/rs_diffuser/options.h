@@ -31,6 +31,15 @@ struct ModelOptions {
   bool monotone_quantiles = true;
   double kappa = 1.0;   // quantile Huber threshold (eq. 8)
   double gamma = 0.99;  // discount of the Monte Carlo return (eq. 6)
+  // Beyond the paper: weight λ of an auxiliary loss that teaches the critic's trunk which frames of
+  // a plan are risky (per-frame logits against infos/risky, binary cross-entropy). 0 = off, and the
+  // critic has no such head; > 0 needs infos/risky in the training data. Part of the model file.
+  double critic_risky_head = 0.0;
+  // What the critic learns from and guidance shows it. "noisy" (the paper, §4.3): noised plans x^k
+  // at the planner's training times, guided at x_k. "clean": clean data windows at t_min, guided
+  // on the denoiser's estimate x̂_0 (diffusion::Guide::ReadsCleanEstimate) — all of its capacity
+  // goes to telling clean plans apart (docs/results/pointmass_cpu.md, session 7).
+  std::string critic_input = "noisy";
   dynamics::InverseDynamicsOptions invdyn;
   diffusion::ScheduleOptions schedule;
 };
@@ -50,6 +59,10 @@ struct TrainOptions {
   // penalties the data happens to hold. Needs infos/penalty_shift in the dataset.
   bool resample_penalties = false;
   double penalty_probability = std::numeric_limits<double>::quiet_NaN();  // NaN: the data's rate
+  // Beyond the paper: the critic gets a batch of its own in which this fraction of the windows is
+  // drawn from those that show a risky row (infos/risky), the rest uniformly; 0 = the planner's
+  // batch, as in the paper. The few windows that decide the lower tail are seen more often.
+  double critic_risky_fraction = 0.0;
 };
 
 // Inference-time settings: none of these is baked into a trained model.

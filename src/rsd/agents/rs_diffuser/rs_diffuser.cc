@@ -30,6 +30,7 @@ critic::QuantileCriticOptions CriticOptions(const ModelOptions& o, int obs_dim) 
   c.trunk.heads = o.critic_heads;
   c.quantiles = o.quantiles;
   c.monotone = o.monotone_quantiles;
+  c.frame_flag_head = o.critic_risky_head > 0.0;
   return c;
 }
 
@@ -64,15 +65,35 @@ at::Tensor RsDiffuser::RawActions(const at::Tensor& unit) const {
   return (unit + 1.0) * 0.5 * (shape_.act_high - shape_.act_low) + shape_.act_low;
 }
 
-Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& generator) {
+Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
+                                 const data::PlanBatch* critic_batch) {
   Losses losses;
   const diffusion::NoisedPlans noised = diffusion::NoisePlans(schedule_, batch.plan, generator);
   losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
 
   // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
-  const at::Tensor target = shape_.return_scale.ToUnit(batch.returns);
-  losses.critic = critic::QuantileHuberLoss(critic_->forward(noised.x_t.detach(), noised.t), target,
-                                            options_.kappa);
+  const data::PlanBatch& cb = critic_batch != nullptr ? *critic_batch : batch;
+  at::Tensor critic_x, critic_t;
+  if (options_.critic_input == "clean") {
+    critic_x = cb.plan;
+    critic_t = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
+  } else if (critic_batch != nullptr) {
+    const diffusion::NoisedPlans critic_noised = diffusion::NoisePlans(schedule_, cb.plan, generator);
+    critic_x = critic_noised.x_t;
+    critic_t = critic_noised.t;
+  } else {
+    critic_x = noised.x_t.detach();
+    critic_t = noised.t;
+  }
+  auto [quantiles, flag_logits] = critic_->ForwardWithFrameFlags(critic_x, critic_t);
+  losses.critic = critic::QuantileHuberLoss(quantiles, shape_.return_scale.ToUnit(cb.returns), options_.kappa);
+  if (flag_logits.defined()) {
+    // Auxiliary: which frames of the clean plan are risky, read from the noisy one (the posterior
+    // at high noise, exact near k = 0). Shapes the trunk's features; the quantiles never read it.
+    RSD_CHECK(cb.frame_flags.defined(), "model.critic_risky_head needs per-frame risky flags in the batch");
+    losses.critic_flags = torch::binary_cross_entropy_with_logits(flag_logits, cb.frame_flags);
+    losses.critic = losses.critic + options_.critic_risky_head * losses.critic_flags;
+  }
 
   losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action),
                                 batch.has_next, generator);
@@ -97,7 +118,9 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
   if (options.fused && critic::FusedQuantileCritic::Supported(*critic_)) fused_critic_.emplace(*critic_);
   if (options.risk != "none") {
     const risk::RiskMeasure measure = risk::ParseRisk(options.risk);
-    guide_.emplace(critic_, measure, options.fused);
+    std::optional<double> clean_time;
+    if (options_.critic_input == "clean") clean_time = options_.schedule.t_min;
+    guide_.emplace(critic_, measure, options.fused, clean_time);
     rank_measure_ = measure;
   } else {
     rank_measure_ = risk::RiskMeasure(risk::RiskKind::kMean, 0.0);
@@ -124,15 +147,30 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
   const at::Tensor state = shape_.normalizer.Normalize(observations.to(torch::kFloat32));  // [B, D]
   const at::Tensor repeated = state.repeat_interleave(c, 0);                             // [B·C, D]
 
-  diffusion::Denoiser denoiser = [this](const at::Tensor& x, const at::Tensor& t) {
-    return fused_planner_ ? fused_planner_->Forward(x, t) : planner_ema_->forward(x, t);
+  // Guidance on x̂_0 (model.critic_input = "clean") needs the denoiser's input Jacobian: the fused
+  // path records its forward for a hand-written backward, the LibTorch path re-runs it under autograd.
+  const bool needs_vjp = guide_ && guide_->ReadsCleanEstimate();
+  at::Tensor last_x, last_t;
+  diffusion::Denoiser denoiser = [&](const at::Tensor& x, const at::Tensor& t) {
+    if (needs_vjp) {
+      last_x = x;
+      last_t = t;
+    }
+    return fused_planner_ ? fused_planner_->Forward(x, t, needs_vjp) : planner_ema_->forward(x, t);
+  };
+  const diffusion::DenoiserVjp vjp = [&](const at::Tensor& v) {
+    if (fused_planner_) return fused_planner_->BackwardInput(v);
+    torch::AutoGradMode enable_grad(true);
+    const at::Tensor input = last_x.detach().requires_grad_(true);
+    const at::Tensor eps = planner_ema_->forward(input, last_t);  // planner_ema_ holds no grads
+    return torch::autograd::grad({eps}, {input}, {v})[0];
   };
   diffusion::SamplerCounts sampler_counts;
   diffusion::SamplerOptions sampler = plan_options_.sampler;
   if (!guide_) sampler.guide_scale = 0.0;
   at::Tensor plans = diffusion::SamplePlans(schedule_, denoiser, repeated, frames(), sampler,
                                             guide_ ? &*guide_ : nullptr, inference_generator_,
-                                            &sampler_counts);  // [B·C, H+1, D] normalized
+                                            &sampler_counts, needs_vjp ? &vjp : nullptr);  // [B·C, H+1, D] normalized
 
   // Rank candidates by ρ_α of the critic's quantiles on the final plan; keep the best per state.
   at::Tensor quantiles = CriticQuantiles(plans);  // [B·C, N] unit scale

@@ -45,7 +45,8 @@ struct TaskShape {
 
 struct Losses {
   at::Tensor planner;  // L_plan (eq. 3/4)
-  at::Tensor critic;   // L_dist (eq. 7)
+  at::Tensor critic;   // L_dist (eq. 7), plus λ·critic_flags when model.critic_risky_head > 0
+  at::Tensor critic_flags;  // the auxiliary risky-frame cross-entropy (undefined when off)
   at::Tensor invdyn;   // L_inv (eq. 5)
 };
 
@@ -74,7 +75,10 @@ class RsDiffuser : public Policy {
 
   // Training: the three losses of Algorithm 1 on one batch. Planner and critic see the same noised
   // plans, so the critic learns on exactly the inputs guidance will give it.
-  Losses ComputeLosses(const data::PlanBatch& batch, at::Generator& generator);
+  // With `critic_batch`, the critic learns on that batch (noised on its own) instead: the trainer
+  // passes one that over-represents the windows touching risky rows (train.critic_risky_fraction).
+  Losses ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
+                       const data::PlanBatch* critic_batch = nullptr);
   // The EMA copy of the planner follows the live one (DESIGN: decay 0.9999).
   void UpdateEma(double decay, int64_t step);
 

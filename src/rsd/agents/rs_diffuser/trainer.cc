@@ -193,6 +193,22 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
                                                         model->shape().normalizer,
                                                         core::DeriveSeed(to.seed, "data"));
   if (resampler) state.sampler->ResamplePenalties(*resampler);
+  const bool emphasize = to.critic_risky_fraction > 0.0;
+  const bool risky_head = model->options().critic_risky_head > 0.0;
+  const auto risky = dataset.infos.find("risky");
+  if (emphasize || risky_head) {
+    RSD_CHECK(risky != dataset.infos.end(),
+              "train.critic_risky_fraction and model.critic_risky_head need infos/risky in the dataset; "
+              "collect it with rsd collect or set both to 0");
+  }
+  if (risky_head) state.sampler->SetFrameFlags(risky->second);
+  if (emphasize) {
+    state.sampler->EmphasizeFlaggedWindows(risky->second, to.critic_risky_fraction);
+    spdlog::info("critic batches: {:.0f}% from the {} windows ({:.1f}% of rows) that show a risky row",
+                 100.0 * to.critic_risky_fraction, state.sampler->flagged_windows().size(),
+                 100.0 * static_cast<double>(state.sampler->flagged_windows().size()) /
+                     static_cast<double>(dataset.size()));
+  }
   if (resume) LoadTrainState(resume_dir, state);
   TrainSummary summary;
   summary.first_step = state.step;
@@ -205,7 +221,9 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   auto window_start = std::chrono::steady_clock::now();
   while (state.step < to.steps) {
     const data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
-    const Losses losses = model->ComputeLosses(batch, state.generator);
+    std::optional<data::PlanBatch> critic_batch;
+    if (emphasize) critic_batch = state.sampler->SampleEmphasized(static_cast<int>(to.batch));
+    const Losses losses = model->ComputeLosses(batch, state.generator, critic_batch ? &*critic_batch : nullptr);
     const int64_t step = state.step + 1;
     const double planner_loss = losses.planner.item<double>();
     const double critic_loss = losses.critic.item<double>();
