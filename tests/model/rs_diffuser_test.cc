@@ -202,6 +202,39 @@ TEST(RsDiffuserTraining, RiskyHeadLearnsWhichFramesAreRisky) {
   EXPECT_LT(bce, entropy / 3) << "base rate " << q;
 }
 
+// A ranking model's critic scores the plans (in this model's unit scale) while guidance keeps this
+// model's critic; a ranker that normalizes states differently is refused.
+TEST(RsDiffuserPlanning, RankingModelScoresThePlans) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(2, 20);
+  RsDiffuserOptions o = testing::SmallOptions(4);
+  TrainRsDiffuser(d, o, dir / "guide", false);
+  o.model.critic_input = "clean";
+  o.train.seed = 1;
+  TrainRsDiffuser(d, o, dir / "rank", false);
+  RsDiffuser guide = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "guide"));
+  auto ranker = std::make_shared<RsDiffuser>(RsDiffuser::LoadWeights(LatestCheckpoint(dir / "rank")));
+  const at::Tensor plans = torch::randn({5, testing::kBranchLength + 1, 2});
+  const at::Tensor own = guide.CriticQuantiles(plans);
+  guide.SetRankingModel(ranker);
+  const at::Tensor expected =
+      guide.shape().return_scale.ToUnit(ranker->shape().return_scale.FromUnit(ranker->CriticQuantiles(plans)));
+  EXPECT_TRUE(torch::allclose(guide.CriticQuantiles(plans), expected, 1e-5, 1e-6));
+  EXPECT_FALSE(torch::allclose(guide.CriticQuantiles(plans), own, 1e-3, 1e-3));
+  PlanOptions p;
+  p.candidates = 3;
+  p.sampler.guide_scale = 1.0;
+  guide.SetPlanOptions(p);
+  const PlanResult r = guide.Plan(torch::zeros({2, 2}));
+  EXPECT_TRUE(torch::allclose(r.quantiles, guide.shape().return_scale.FromUnit(guide.CriticQuantiles(
+                                                 guide.shape().normalizer.Normalize(r.plans))), 1e-4, 1e-4));
+  data::OfflineDataset shifted = d;
+  for (float& v : shifted.observations) v += 1.0F;
+  TrainRsDiffuser(shifted, o, dir / "other", false);
+  RSD_EXPECT_ERROR(guide.SetRankingModel(std::make_shared<RsDiffuser>(RsDiffuser::LoadWeights(LatestCheckpoint(dir / "other")))),
+                   "normalizes states differently");
+}
+
 TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   testing::TempDir dir;
   RsDiffuserOptions o = testing::SmallOptions(2);

@@ -12,6 +12,7 @@
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/cli/commands.h"
 #include "rsd/cli/run_dir.h"
+#include "rsd/core/error.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/config.h"
 #include "rsd/core/rng.h"
@@ -45,6 +46,7 @@ struct EvalArgs {
   std::string model_xml;
   int threads = 1;
   std::string kernels;  // "" : the preset's plan.fused; fused | libtorch
+  std::string rank_with;  // another run whose seed-S critic ranks seed S's candidates
 };
 
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
@@ -95,6 +97,15 @@ void RunEval(const EvalArgs& args) {
   }
   std::vector<agents::RsDiffuser> models;
   for (int64_t seed : seeds) models.push_back(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(SeedDir(run, seed))));
+  if (!args.rank_with.empty()) {
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      const fs::path dir = SeedDir(args.rank_with, seeds[s]);
+      RSD_CHECK(fs::exists(dir), "--rank-with {}: it has no seed_{} (this run's seeds must all be there)",
+                args.rank_with, seeds[s]);
+      models[s].SetRankingModel(std::make_shared<agents::RsDiffuser>(
+          agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir))));
+    }
+  }
 
   fs::create_directories(run / "eval");
   eval::RecordCommand(run, CommandLine());
@@ -144,6 +155,7 @@ void RunEval(const EvalArgs& args) {
         {"scale", options.sampler.guide_scale},
         {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
         {"candidates", options.candidates},
+        {"ranking_critic", args.rank_with.empty() ? args.run : args.rank_with},
         {"execute", options.execute},
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
@@ -203,6 +215,8 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
                   "planning kernels: fused (rsd's packed kernels) or libtorch (the modules); default: plan.fused")
       ->check(CLI::IsMember({"fused", "libtorch"}));
   cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
+  cmd->add_option("--rank-with", args->rank_with,
+                  "rank candidates with another run's critics (same data and horizon; seed S ranks for seed S)");
   commands.Add(cmd, [args, cmd] {
     args->scale_given = cmd->count("--scale") > 0;
     RunEval(*args);

@@ -131,8 +131,27 @@ void RsDiffuser::SetInferenceSeed(uint64_t seed) {
   inference_generator_ = at::detail::createCPUGenerator(seed);
 }
 
+void RsDiffuser::SetRankingModel(std::shared_ptr<RsDiffuser> ranker) {
+  if (ranker) {
+    RSD_CHECK(ranker.get() != this && !ranker->ranker_, "a ranking model must be another model without a ranker");
+    RSD_CHECK(ranker->options_.horizon == options_.horizon && ranker->shape_.obs_dim == shape_.obs_dim,
+              "the ranking model plans {} frames of width {}, this model {} of width {}; rank with a model "
+              "of the same task and horizon", ranker->options_.horizon + 1, ranker->shape_.obs_dim,
+              options_.horizon + 1, shape_.obs_dim);
+    RSD_CHECK(ranker->shape_.normalizer.mean() == shape_.normalizer.mean() &&
+                  ranker->shape_.normalizer.std() == shape_.normalizer.std(),
+              "the ranking model normalizes states differently (trained on another dataset?); rank with a "
+              "model trained on the same data");
+  }
+  ranker_ = std::move(ranker);
+}
+
 at::Tensor RsDiffuser::CriticQuantiles(const at::Tensor& normalized_plans) {
   torch::NoGradGuard no_grad;
+  if (ranker_) {
+    const at::Tensor raw = ranker_->shape_.return_scale.FromUnit(ranker_->CriticQuantiles(normalized_plans));
+    return shape_.return_scale.ToUnit(raw);
+  }
   const at::Tensor t = torch::full({normalized_plans.size(0)}, options_.schedule.t_min, torch::kFloat32);
   return fused_critic_ ? fused_critic_->Quantiles(normalized_plans, t) : critic_->forward(normalized_plans, t);
 }

@@ -91,8 +91,15 @@ class RsDiffuser : public Policy {
   const PlanCounts& counts() const { return counts_; }
 
   // The critic's unit-scale quantiles [B, N] for normalized clean plans [B, H+1, D], evaluated at
-  // diffusion time t_min (used to rank candidates, by `rsd plan` and by tests).
+  // diffusion time t_min (used to rank candidates, by `rsd plan` and by tests). With a ranking
+  // model set, its critic's quantiles, brought to this model's unit scale.
   at::Tensor CriticQuantiles(const at::Tensor& normalized_plans);
+
+  // Candidates (and the quantiles a plan reports) are scored by `ranker`'s critic instead of this
+  // model's; guidance still uses this model's critic. Lets a critic that ranks clean plans well
+  // (model.critic_input = "clean") rank for one that guides well (`rsd eval --rank-with RUN`).
+  // The ranker must see plans the same way: same horizon, observation width and normalizer.
+  void SetRankingModel(std::shared_ptr<RsDiffuser> ranker);
 
   // Modules, for optimizers and checkpoints.
   nn::DitDenoiser planner() const { return planner_; }
@@ -120,6 +127,7 @@ class RsDiffuser : public Policy {
   // The fused inference path (plan.fused): bound to planner_ema_'s and critic_'s own tensors.
   std::optional<nn::FusedDitDenoiser> fused_planner_;
   std::optional<critic::FusedQuantileCritic> fused_critic_;
+  std::shared_ptr<RsDiffuser> ranker_;
   risk::RiskMeasure rank_measure_{risk::RiskKind::kMean, 0.0};
   at::Generator inference_generator_;
   PlanCounts counts_;
