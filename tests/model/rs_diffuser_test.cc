@@ -32,6 +32,8 @@ void ExpectSameWeights(const fs::path& a, const fs::path& b) {
   compare(*ma.planner_ema(), *mb.planner_ema(), "planner_ema");
   compare(*ma.critic(), *mb.critic(), "critic");
   compare(*ma.invdyn().module(), *mb.invdyn().module(), "invdyn");
+  ASSERT_EQ(static_cast<bool>(ma.ranking_critic()), static_cast<bool>(mb.ranking_critic()));
+  if (ma.ranking_critic()) compare(*ma.ranking_critic(), *mb.ranking_critic(), "ranking_critic");
 }
 
 TEST(RsDiffuserTraining, SameSeedSameWeights) {
@@ -43,11 +45,13 @@ TEST(RsDiffuserTraining, SameSeedSameWeights) {
   ExpectSameWeights(LatestCheckpoint(dir / "a"), LatestCheckpoint(dir / "b"));
 }
 
+// Also with a ranking critic, whose optimizer state is part of the checkpoint.
 TEST(RsDiffuserTraining, ResumeEqualsUninterruptedRun) {
   testing::TempDir dir;
   const data::OfflineDataset d = testing::BranchDataset(1, 20);
   RsDiffuserOptions o = testing::SmallOptions(10);
   o.train.log_every = 2;
+  o.model.ranking_critic = "clean";
   TrainRsDiffuser(d, o, dir / "straight", false);
   RsDiffuserOptions first_half = o;
   first_half.train.steps = 5;
@@ -83,13 +87,20 @@ TEST(RsDiffuserTraining, RedrawnPenaltiesTeachTheCriticATailTheDataLacks) {
   RsDiffuserOptions o = testing::SmallOptions(400);
   o.train.resample_penalties = true;
   o.train.penalty_probability = 0.2;
+  o.model.ranking_critic = "clean";  // learns the same targets, on clean windows
   TrainRsDiffuser(d, o, dir / "run", false);
   RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
   data::WindowSampler sampler(d, testing::kBranchLength, std::vector<double>(d.size(), 0.0),
                               model.shape().normalizer, 0);
-  const at::Tensor unit = model.CriticQuantiles(sampler.Gather(risky_starts).plan).mean(0, true);
-  const double cvar = risk::ParseRisk("cvar:0.1").Apply(model.shape().return_scale.FromUnit(unit)).item<double>();
-  EXPECT_NEAR(cvar, -1.0, 0.25);
+  const at::Tensor plans = sampler.Gather(risky_starts).plan;
+  const auto cvar = [&](const at::Tensor& unit_quantiles) {
+    const at::Tensor raw = model.shape().return_scale.FromUnit(unit_quantiles.mean(0, true));
+    return risk::ParseRisk("cvar:0.1").Apply(raw).item<double>();
+  };
+  torch::NoGradGuard no_grad;
+  const at::Tensor t_min = torch::full({plans.size(0)}, o.model.schedule.t_min, torch::kFloat32);
+  EXPECT_NEAR(cvar(model.critic()->forward(plans, t_min)), -1.0, 0.25) << "guiding critic";
+  EXPECT_NEAR(cvar(model.CriticQuantiles(plans)), -1.0, 0.25) << "ranking critic";
 }
 
 TEST(RsDiffuserTraining, SaveLoadRoundTripGivesIdenticalPlans) {
@@ -235,6 +246,67 @@ TEST(RsDiffuserPlanning, RankingModelScoresThePlans) {
                    "normalizes states differently");
 }
 
+// model.ranking_critic = "clean" adds a critic and nothing else: planner, guiding critic and inverse
+// dynamics train to the same weights as without it (it is built last and draws no noise), so
+// single-candidate plans are identical; the quantiles that rank and that a plan reports are the
+// ranking critic's, on the fused and the LibTorch path alike, and survive the model file.
+TEST(RsDiffuserTraining, RankingCriticRanksAndChangesNothingElse) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(2, 20);
+  RsDiffuserOptions o = testing::SmallOptions(8);
+  TrainRsDiffuser(d, o, dir / "plain", false);
+  o.model.ranking_critic = "clean";
+  TrainRsDiffuser(d, o, dir / "ranked", false);
+  RsDiffuser plain = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "plain"));
+  RsDiffuser ranked = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "ranked"));
+  ASSERT_TRUE(ranked.ranking_critic());
+  EXPECT_FALSE(plain.ranking_critic());
+  EXPECT_EQ(ranked.options().ranking_critic, "clean");
+  const auto same = [](const torch::nn::Module& x, const torch::nn::Module& y) {
+    for (const auto& item : x.named_parameters()) {
+      if (!torch::equal(item.value(), *y.named_parameters().find(item.key()))) return false;
+    }
+    return true;
+  };
+  EXPECT_TRUE(same(*plain.planner_ema(), *ranked.planner_ema()));
+  EXPECT_TRUE(same(*plain.critic(), *ranked.critic()));
+  EXPECT_TRUE(same(*plain.invdyn().module(), *ranked.invdyn().module()));
+  EXPECT_NE(core::ReadFile(dir / "ranked" / "train_log.csv").find("ranking_critic_loss"), std::string::npos);
+
+  PlanOptions p;
+  p.risk = "cvar:0.1";
+  p.sampler.guide_scale = 2.0;
+  plain.SetPlanOptions(p);
+  ranked.SetPlanOptions(p);
+  plain.SetInferenceSeed(3);
+  ranked.SetInferenceSeed(3);
+  const at::Tensor obs = torch::zeros({3, 2});
+  const PlanResult rp = plain.Plan(obs), rr = ranked.Plan(obs);
+  EXPECT_TRUE(torch::equal(rp.plans, rr.plans));
+  const at::Tensor normalized = ranked.shape().normalizer.Normalize(rr.plans);
+  const at::Tensor t_min = torch::full({normalized.size(0)}, o.model.schedule.t_min, torch::kFloat32);
+  torch::NoGradGuard no_grad;
+  const at::Tensor by_ranker = ranked.ranking_critic()->forward(normalized, t_min);
+  EXPECT_TRUE(torch::allclose(ranked.CriticQuantiles(normalized), by_ranker, 1e-4, 1e-5));
+  EXPECT_TRUE(torch::allclose(rr.quantiles, ranked.shape().return_scale.FromUnit(by_ranker), 1e-4, 1e-4));
+  EXPECT_FALSE(torch::allclose(rr.quantiles, rp.quantiles, 1e-3, 1e-3));
+
+  ranked.SaveWeights(dir / "copy");
+  RsDiffuser copy = RsDiffuser::LoadWeights(dir / "copy");
+  RsDiffuser libtorch = RsDiffuser::LoadWeights(dir / "copy");
+  p.candidates = 3;
+  ranked.SetPlanOptions(p);
+  copy.SetPlanOptions(p);
+  p.fused = false;
+  libtorch.SetPlanOptions(p);
+  for (RsDiffuser* m : {&ranked, &copy, &libtorch}) m->SetInferenceSeed(7);
+  const PlanResult a = ranked.Plan(obs), b = copy.Plan(obs), c = libtorch.Plan(obs);
+  EXPECT_TRUE(torch::equal(a.plans, b.plans));
+  EXPECT_TRUE(torch::equal(a.quantiles, b.quantiles));
+  EXPECT_TRUE(torch::allclose(a.plans, c.plans, 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(a.quantiles, c.quantiles, 1e-3, 1e-3));
+}
+
 TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   testing::TempDir dir;
   RsDiffuserOptions o = testing::SmallOptions(2);
@@ -245,6 +317,8 @@ TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "b", false), "need infos/risky");
   core::Config bad = core::Config::FromString("[model]\ncritic_input = \"blurry\"\n");
   RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad), "model.critic_input");
+  core::Config bad_ranker = core::Config::FromString("[model]\nranking_critic = \"noisy\"\n");
+  RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad_ranker), "model.ranking_critic");
 }
 
 TEST(RsDiffuserErrors, DatasetDimensionsMustMatchCheckpoint) {

@@ -79,8 +79,10 @@ void RunTrain(const TrainArgs& args) {
     spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this);
     std::cout << fmt::format(
-        "seed {}: steps {}→{} in {:.1f}s  planner {:.4f}  critic {:.4f}  invdyn {:.4f}  → {}\n", seed,
+        "seed {}: steps {}→{} in {:.1f}s  planner {:.4f}  critic {:.4f}  invdyn {:.4f}{}  → {}\n", seed,
         s.first_step, s.last_step, s.seconds, s.planner_loss, s.critic_loss, s.invdyn_loss,
+        options.model.ranking_critic == "none" ? std::string()
+                                               : fmt::format("  ranking critic {:.4f}", s.ranking_critic_loss),
         dir.string());
   }
 }

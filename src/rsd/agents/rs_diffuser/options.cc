@@ -18,6 +18,10 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   m.critic_input = c.GetString("model.critic_input", m.critic_input);
   RSD_CHECK(m.critic_input == "noisy" || m.critic_input == "clean",
             "model.critic_input must be \"noisy\" (the paper) or \"clean\", got \"{}\"", m.critic_input);
+  m.ranking_critic = c.GetString("model.ranking_critic", m.ranking_critic);
+  RSD_CHECK(m.ranking_critic == "none" || m.ranking_critic == "clean",
+            "model.ranking_critic must be \"none\" (the guiding critic ranks, as in the paper) or \"clean\" "
+            "(a second critic trained on clean plans ranks), got \"{}\"", m.ranking_critic);
   m.critic_risky_head = c.GetDouble("model.critic_risky_head", m.critic_risky_head);
   RSD_CHECK(m.critic_risky_head >= 0.0, "model.critic_risky_head is a loss weight (0 = off), got {}",
             m.critic_risky_head);

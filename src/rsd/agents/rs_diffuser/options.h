@@ -40,6 +40,12 @@ struct ModelOptions {
   // on the denoiser's estimate x̂_0 (diffusion::Guide::ReadsCleanEstimate) — all of its capacity
   // goes to telling clean plans apart (docs/results/pointmass_cpu.md, session 7).
   std::string critic_input = "noisy";
+  // Beyond the paper: a second critic that only ranks. "clean": a quantile critic of the same
+  // widths, trained beside the guiding one on clean data windows at t_min, scores the final
+  // candidates (and the quantiles a plan reports); guidance keeps the critic above. One run gives
+  // what `rsd eval --rank-with` needs two for (docs/results/pointmass_cpu.md, session 8).
+  // "none" (the paper): the guiding critic ranks. Part of the model file.
+  std::string ranking_critic = "none";
   dynamics::InverseDynamicsOptions invdyn;
   diffusion::ScheduleOptions schedule;
 };

@@ -54,6 +54,12 @@ RsDiffuser::RsDiffuser(const ModelOptions& options, TaskShape shape, uint64_t se
   for (auto& p : planner_ema_->parameters()) p.requires_grad_(false);
   critic_ = critic::QuantileCritic(CriticOptions(options, shape_.obs_dim));
   invdyn_ = dynamics::MakeInverseDynamics(options.invdyn, shape_.obs_dim, shape_.act_dim);
+  // Built last, so the other modules start from the same weights with or without it.
+  if (options.ranking_critic == "clean") {
+    critic::QuantileCriticOptions ranking = CriticOptions(options, shape_.obs_dim);
+    ranking.frame_flag_head = false;
+    ranking_critic_ = critic::QuantileCritic(ranking);
+  }
   SetPlanOptions(plan_options_);
 }
 
@@ -95,6 +101,13 @@ Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& ge
     losses.critic = losses.critic + options_.critic_risky_head * losses.critic_flags;
   }
 
+  if (ranking_critic_) {
+    // The ranker only ever scores final (clean) plans, so it learns on clean windows at t_min.
+    const at::Tensor t_min = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
+    losses.ranking_critic = critic::QuantileHuberLoss(ranking_critic_->forward(cb.plan, t_min),
+                                                      shape_.return_scale.ToUnit(cb.returns), options_.kappa);
+  }
+
   losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action),
                                 batch.has_next, generator);
   return losses;
@@ -114,8 +127,12 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
   guide_.reset();
   fused_planner_.reset();
   fused_critic_.reset();
+  fused_ranking_critic_.reset();
   if (options.fused && nn::FusedDitDenoiser::Supported(*planner_ema_)) fused_planner_.emplace(*planner_ema_);
   if (options.fused && critic::FusedQuantileCritic::Supported(*critic_)) fused_critic_.emplace(*critic_);
+  if (options.fused && ranking_critic_ && critic::FusedQuantileCritic::Supported(*ranking_critic_)) {
+    fused_ranking_critic_.emplace(*ranking_critic_);
+  }
   if (options.risk != "none") {
     const risk::RiskMeasure measure = risk::ParseRisk(options.risk);
     std::optional<double> clean_time;
@@ -153,6 +170,10 @@ at::Tensor RsDiffuser::CriticQuantiles(const at::Tensor& normalized_plans) {
     return shape_.return_scale.ToUnit(raw);
   }
   const at::Tensor t = torch::full({normalized_plans.size(0)}, options_.schedule.t_min, torch::kFloat32);
+  if (ranking_critic_) {
+    return fused_ranking_critic_ ? fused_ranking_critic_->Quantiles(normalized_plans, t)
+                                 : ranking_critic_->forward(normalized_plans, t);
+  }
   return fused_critic_ ? fused_critic_->Quantiles(normalized_plans, t) : critic_->forward(normalized_plans, t);
 }
 

@@ -48,6 +48,7 @@ struct Losses {
   at::Tensor critic;   // L_dist (eq. 7), plus λ·critic_flags when model.critic_risky_head > 0
   at::Tensor critic_flags;  // the auxiliary risky-frame cross-entropy (undefined when off)
   at::Tensor invdyn;   // L_inv (eq. 5)
+  at::Tensor ranking_critic;  // L_dist of the ranking critic on clean plans (undefined when off)
 };
 
 struct PlanResult {
@@ -74,7 +75,8 @@ class RsDiffuser : public Policy {
   int frames() const { return options_.horizon + 1; }
 
   // Training: the three losses of Algorithm 1 on one batch. Planner and critic see the same noised
-  // plans, so the critic learns on exactly the inputs guidance will give it.
+  // plans, so the critic learns on exactly the inputs guidance will give it. With
+  // model.ranking_critic = "clean", also the ranking critic's loss on the same windows, clean.
   // With `critic_batch`, the critic learns on that batch (noised on its own) instead: the trainer
   // passes one that over-represents the windows touching risky rows (train.critic_risky_fraction).
   Losses ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
@@ -90,9 +92,10 @@ class RsDiffuser : public Policy {
   at::Tensor ActChunk(const at::Tensor& observations) override;
   const PlanCounts& counts() const { return counts_; }
 
-  // The critic's unit-scale quantiles [B, N] for normalized clean plans [B, H+1, D], evaluated at
-  // diffusion time t_min (used to rank candidates, by `rsd plan` and by tests). With a ranking
-  // model set, its critic's quantiles, brought to this model's unit scale.
+  // The unit-scale quantiles [B, N] that rank normalized clean plans [B, H+1, D], evaluated at
+  // diffusion time t_min (used to rank candidates, by `rsd plan` and by tests): the ranking
+  // critic's when the model has one, else the guiding critic's. With a ranking model set, its
+  // CriticQuantiles, brought to this model's unit scale.
   at::Tensor CriticQuantiles(const at::Tensor& normalized_plans);
 
   // Candidates (and the quantiles a plan reports) are scored by `ranker`'s critic instead of this
@@ -105,6 +108,7 @@ class RsDiffuser : public Policy {
   nn::DitDenoiser planner() const { return planner_; }
   nn::DitDenoiser planner_ema() const { return planner_ema_; }
   critic::QuantileCritic critic() const { return critic_; }
+  critic::QuantileCritic ranking_critic() const { return ranking_critic_; }  // null unless "clean"
   dynamics::InverseDynamics& invdyn() const { return *invdyn_; }
 
   // Weights and task shape (no optimizer state) in `dir`; Load rebuilds the model from them.
@@ -121,12 +125,14 @@ class RsDiffuser : public Policy {
   nn::DitDenoiser planner_{nullptr};
   nn::DitDenoiser planner_ema_{nullptr};
   critic::QuantileCritic critic_{nullptr};
+  critic::QuantileCritic ranking_critic_{nullptr};
   std::shared_ptr<dynamics::InverseDynamics> invdyn_;
   PlanOptions plan_options_;
   std::optional<critic::RiskGuide> guide_;
   // The fused inference path (plan.fused): bound to planner_ema_'s and critic_'s own tensors.
   std::optional<nn::FusedDitDenoiser> fused_planner_;
   std::optional<critic::FusedQuantileCritic> fused_critic_;
+  std::optional<critic::FusedQuantileCritic> fused_ranking_critic_;
   std::shared_ptr<RsDiffuser> ranker_;
   risk::RiskMeasure rank_measure_{risk::RiskKind::kMean, 0.0};
   at::Generator inference_generator_;

@@ -26,6 +26,9 @@ namespace rsd::agents {
 namespace {
 
 constexpr const char* kLogHeader = "step,planner_loss,critic_loss,invdyn_loss,steps_per_s";
+// With model.ranking_critic, one more column at the end.
+constexpr const char* kLogHeaderWithRanker =
+    "step,planner_loss,critic_loss,invdyn_loss,steps_per_s,ranking_critic_loss";
 
 // Action bounds: declared in the dataset's metadata, else the range the data covers.
 std::pair<double, double> ActionBounds(const data::OfflineDataset& d) {
@@ -41,6 +44,7 @@ std::string CheckpointName(int64_t step) { return fmt::format("{:08d}", step); }
 // Everything the loop mutates besides the model: optimizers and random-number streams.
 struct TrainState {
   std::unique_ptr<torch::optim::Adam> planner_opt, critic_opt, invdyn_opt;
+  std::unique_ptr<torch::optim::Adam> ranking_critic_opt;  // null unless the model has a ranking critic
   at::Generator generator;
   std::unique_ptr<data::WindowSampler> sampler;
   int64_t step = 0;
@@ -60,6 +64,7 @@ void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState
     save_opt("planner_opt", *state.planner_opt);
     save_opt("critic_opt", *state.critic_opt);
     save_opt("invdyn_opt", *state.invdyn_opt);
+    if (state.ranking_critic_opt) save_opt("ranking_critic_opt", *state.ranking_critic_opt);
     archive.write("generator", state.generator.get_state());
     archive.save_to((temp / "train_state.pt").string());
     nlohmann::json meta = {{"step", state.step},
@@ -93,6 +98,7 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
     load_opt("planner_opt", *state.planner_opt);
     load_opt("critic_opt", *state.critic_opt);
     load_opt("invdyn_opt", *state.invdyn_opt);
+    if (state.ranking_critic_opt) load_opt("ranking_critic_opt", *state.ranking_critic_opt);
     at::Tensor generator_state;
     archive.read("generator", generator_state);
     state.generator.set_state(generator_state);
@@ -102,8 +108,8 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
 }
 
 // Keeps the log rows up to `step` (a resumed run rewrites what came after its checkpoint).
-void TruncateLog(const fs::path& path, int64_t step) {
-  std::string kept = std::string(kLogHeader) + "\n";
+void TruncateLog(const fs::path& path, int64_t step, const char* header) {
+  std::string kept = std::string(header) + "\n";
   if (fs::exists(path)) {
     std::istringstream in(core::ReadFile(path));
     std::string line;
@@ -188,6 +194,8 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   state.planner_opt = adam(model->planner()->parameters());
   state.critic_opt = adam(model->critic()->parameters());
   state.invdyn_opt = adam(model->invdyn().module()->parameters());
+  const critic::QuantileCritic ranking_critic = model->ranking_critic();
+  if (ranking_critic) state.ranking_critic_opt = adam(ranking_critic->parameters());
   state.generator = at::detail::createCPUGenerator(core::DeriveSeed(to.seed, "noise"));
   state.sampler = std::make_unique<data::WindowSampler>(dataset, options.model.horizon, rtg,
                                                         model->shape().normalizer,
@@ -213,10 +221,10 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   TrainSummary summary;
   summary.first_step = state.step;
   const fs::path log_path = run_dir / "train_log.csv";
-  TruncateLog(log_path, state.step);
+  TruncateLog(log_path, state.step, ranking_critic ? kLogHeaderWithRanker : kLogHeader);
 
   core::ProgressLine progress("train", to.steps);
-  double sum_p = 0, sum_c = 0, sum_i = 0;
+  double sum_p = 0, sum_c = 0, sum_i = 0, sum_r = 0;
   int64_t window = 0;
   auto window_start = std::chrono::steady_clock::now();
   while (state.step < to.steps) {
@@ -231,24 +239,35 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     CheckFinite(planner_loss, "planner", step);
     CheckFinite(critic_loss, "critic", step);
     CheckFinite(invdyn_loss, "inverse-dynamics", step);
+    at::Tensor total = losses.planner + losses.critic + losses.invdyn;  // disjoint parameters
+    double ranking_loss = 0.0;
+    if (ranking_critic) {
+      ranking_loss = losses.ranking_critic.item<double>();
+      CheckFinite(ranking_loss, "ranking critic", step);
+      total = total + losses.ranking_critic;
+      state.ranking_critic_opt->zero_grad();
+    }
     state.planner_opt->zero_grad();
     state.critic_opt->zero_grad();
     state.invdyn_opt->zero_grad();
-    (losses.planner + losses.critic + losses.invdyn).backward();  // disjoint parameters
+    total.backward();
     if (to.grad_clip > 0) {
       torch::nn::utils::clip_grad_norm_(model->planner()->parameters(), to.grad_clip);
       torch::nn::utils::clip_grad_norm_(model->critic()->parameters(), to.grad_clip);
       torch::nn::utils::clip_grad_norm_(model->invdyn().module()->parameters(), to.grad_clip);
+      if (ranking_critic) torch::nn::utils::clip_grad_norm_(ranking_critic->parameters(), to.grad_clip);
     }
     state.planner_opt->step();
     state.critic_opt->step();
     state.invdyn_opt->step();
+    if (ranking_critic) state.ranking_critic_opt->step();
     model->UpdateEma(to.ema_decay, step);
     state.step = step;
 
     sum_p += planner_loss;
     sum_c += critic_loss;
     sum_i += invdyn_loss;
+    sum_r += ranking_loss;
     ++window;
     if (step % to.log_every == 0 || step == to.steps) {
       const auto now = std::chrono::steady_clock::now();
@@ -256,15 +275,19 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
       summary.planner_loss = sum_p / window;
       summary.critic_loss = sum_c / window;
       summary.invdyn_loss = sum_i / window;
+      summary.ranking_critic_loss = sum_r / window;
       std::ofstream log(log_path, std::ios::app);
-      log << fmt::format("{},{:.6g},{:.6g},{:.6g},{:.3f}\n", step, summary.planner_loss,
-                         summary.critic_loss, summary.invdyn_loss, window / std::max(seconds, 1e-9));
-      sum_p = sum_c = sum_i = 0;
+      log << fmt::format("{},{:.6g},{:.6g},{:.6g},{:.3f}", step, summary.planner_loss, summary.critic_loss,
+                         summary.invdyn_loss, window / std::max(seconds, 1e-9));
+      log << (ranking_critic ? fmt::format(",{:.6g}\n", summary.ranking_critic_loss) : std::string("\n"));
+      sum_p = sum_c = sum_i = sum_r = 0;
       window = 0;
       window_start = now;
     }
-    progress.Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}", summary.planner_loss,
-                                      summary.critic_loss, summary.invdyn_loss));
+    progress.Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}{}", summary.planner_loss,
+                                      summary.critic_loss, summary.invdyn_loss,
+                                      ranking_critic ? fmt::format(" rank {:.4f}", summary.ranking_critic_loss)
+                                                     : std::string()));
     if (step % to.checkpoint_every == 0 || step == to.steps) SaveCheckpoint(run_dir, *model, state);
   }
   progress.Finish();

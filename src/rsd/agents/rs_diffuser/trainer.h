@@ -7,7 +7,8 @@
 //   rsd::agents::TrainRsDiffuser(dataset, options, "runs/pm", /*resume=*/false);
 //
 // Run directory: checkpoints/<step>/ (model.pt, model.json, train_state.pt, train_state.json),
-// checkpoints/latest (the name of the newest), train_log.csv.
+// checkpoints/latest (the name of the newest), train_log.csv (one more column, ranking_critic_loss, when
+// the model has a ranking critic).
 #pragma once
 
 #include <filesystem>
@@ -22,6 +23,7 @@ struct TrainSummary {
   int64_t last_step = 0;
   double seconds = 0;
   double planner_loss = 0, critic_loss = 0, invdyn_loss = 0;  // means over the last log window
+  double ranking_critic_loss = 0;  // the same, for model.ranking_critic (0 when off)
 };
 
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
