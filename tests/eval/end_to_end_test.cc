@@ -46,7 +46,8 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   ASSERT_EQ(RunRsd(rsd + " data info " + d + "/pm.h5"), 0);
   ASSERT_EQ(RunRsd(rsd + " train --data " + d + "/pm.h5 --config " RSD_SOURCE_DIR "/configs/pointmass_cpu.toml"
                 " --out " + d + "/run --seeds 0,1 --set train.steps=3 --set train.batch=8 --set model.horizon=4"
-                " --set model.planner_d_model=16 --set model.critic_d_model=16 --set train.checkpoint_every=2"), 0);
+                " --set model.planner_d_model=16 --set model.critic_d_model=16 --set train.checkpoint_every=2"
+                " --set model.ranking_critic=clean"), 0);
   // Training into an existing run without --resume refuses and keeps the model.
   EXPECT_NE(RunRsd(rsd + " train --data " + d + "/pm.h5 --out " + d + "/run --seeds 0"), 0);
   ASSERT_EQ(RunRsd(rsd + " plan --run " + d + "/run --state 0.8,0.8,0.1,0.1 -n 4 --out " + d + "/plans.csv"), 0);
@@ -72,6 +73,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   const nlohmann::json e = nlohmann::json::parse(core::ReadFile(dir / "run/eval/cvar_0.1.json"));
   EXPECT_EQ(e.at("per_seed").size(), 2U);
   EXPECT_EQ(e.at("execute").get<int>(), 2);
+  EXPECT_EQ(e.at("ranking_critic_kind").get<std::string>(), "ranking critic (clean plans)");
   EXPECT_EQ(e.at("aggregate").at("seeds").get<int>(), 2);
   EXPECT_TRUE(e.at("aggregate").at("cvar_0.1").at("mean").is_number());
   // Provenance for bit-for-bit repeats: the OpenBLAS kernel set that ran (Debian's LibTorch links

@@ -97,15 +97,22 @@ void RunEval(const EvalArgs& args) {
   }
   std::vector<agents::RsDiffuser> models;
   for (int64_t seed : seeds) models.push_back(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(SeedDir(run, seed))));
+  agents::ModelOptions ranking_options = models.front().options();
   if (!args.rank_with.empty()) {
     for (size_t s = 0; s < seeds.size(); ++s) {
       const fs::path dir = SeedDir(args.rank_with, seeds[s]);
       RSD_CHECK(fs::exists(dir), "--rank-with {}: it has no seed_{} (this run's seeds must all be there)",
                 args.rank_with, seeds[s]);
-      models[s].SetRankingModel(std::make_shared<agents::RsDiffuser>(
-          agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir))));
+      auto ranker = std::make_shared<agents::RsDiffuser>(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir)));
+      if (s == 0) ranking_options = ranker->options();
+      models[s].SetRankingModel(std::move(ranker));
     }
   }
+
+  // Which critic scores the candidates: a model's own ranking critic when it has one, else its guide.
+  const std::string ranking_kind = ranking_options.ranking_critic == "clean"
+                                       ? std::string("ranking critic (clean plans)")
+                                       : fmt::format("guiding critic ({} plans)", ranking_options.critic_input);
 
   fs::create_directories(run / "eval");
   eval::RecordCommand(run, CommandLine());
@@ -156,6 +163,7 @@ void RunEval(const EvalArgs& args) {
         {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
         {"candidates", options.candidates},
         {"ranking_critic", args.rank_with.empty() ? args.run : args.rank_with},
+        {"ranking_critic_kind", ranking_kind},
         {"execute", options.execute},
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
