@@ -64,7 +64,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   core::WriteFileAtomic(dir / "short.csv", "plan,frame,s0,s1,s2,s3\n0,0,0.8,0.8,0.1,0.1\n");
   EXPECT_NE(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/short.csv"), 0);
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:0.1,upper:0.1 --episodes 3"
-                " --steps 2 --execute 2"), 0);
+                " --steps 2 --execute 2 --candidates 2"), 0);
   for (const char* f : {"run/config.toml", "run/dataset.json", "run/report.md", "run/commands.txt",
                         "run/seed_0/train_log.csv", "run/seed_1/checkpoints/latest", "run/eval/cvar_0.1.json",
                         "run/eval/none.json", "run/eval/upper_0.1_episodes.csv", "plans.csv"}) {
@@ -81,6 +81,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_FALSE(e.at("blas_kernel").get<std::string>().empty());
   const std::string report = core::ReadFile(dir / "run/report.md");
   EXPECT_NE(report.find("| `cvar:0.1` |"), std::string::npos);
+  EXPECT_NE(report.find("ddim 2 steps, 2 candidates by ranking critic (clean plans), 2 actions per plan |"), std::string::npos) << report;
   EXPECT_NE(report.find("## Commands"), std::string::npos);
   // Replay: two actions from a given start state, one CSV row per step.
   core::WriteFileAtomic(dir / "actions.csv", "dx,dy\n0.1,0.0\n0.5,-0.05\n");

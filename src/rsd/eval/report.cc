@@ -45,6 +45,22 @@ std::string Cell(const nlohmann::json& spread, int digits) {
                      spread.at("std").get<double>(), digits);
 }
 
+// How the plans were made: sampler and steps, candidates and the critic that ranked them, actions
+// run per plan. Evaluations written before a key existed leave it out.
+std::string InferenceCell(const nlohmann::json& e) {
+  std::string cell;
+  if (e.contains("sampler")) {
+    cell = fmt::format("{} {} steps", e.at("sampler").value("kind", std::string()), e.at("sampler").value("steps", 0));
+  }
+  const int candidates = e.value("candidates", 1);
+  if (candidates > 1) {
+    cell += fmt::format(", {} candidates", candidates);
+    if (e.contains("ranking_critic_kind")) cell += " by " + e.at("ranking_critic_kind").get<std::string>();
+  }
+  if (e.value("execute", 1) > 1) cell += fmt::format(", {} actions per plan", e.at("execute").get<int>());
+  return cell;
+}
+
 }  // namespace
 
 void RecordCommand(const fs::path& run, const std::string& command) {
@@ -83,14 +99,14 @@ fs::path WriteRunReport(const fs::path& run) {
     md += fmt::format("Environment `{}`, {} episodes per seed, {} seed(s); each cell is mean ± std over seeds.\n\n",
                       first.at("env").get<std::string>(), first.at("episodes").get<int>(),
                       first.at("aggregate").at("seeds").get<int>());
-    md += "| risk | scale | mean | median | CVaR_0.1 | violations | penalties | success | ms/decision |\n";
-    md += "|---|---|---|---|---|---|---|---|---|\n";
+    md += "| risk | scale | mean | median | CVaR_0.1 | violations | penalties | success | ms/decision | inference |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& e : evals) {
       const auto& a = e.at("aggregate");
-      md += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} | {} | {:.1f} |\n", e.at("risk").get<std::string>(),
+      md += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} | {} | {:.1f} | {} |\n", e.at("risk").get<std::string>(),
                         e.at("scale").get<double>(), Cell(a.at("mean"), 2), Cell(a.at("median"), 2),
                         Cell(a.at("cvar_0.1"), 2), Cell(a.at("violations"), 2), Cell(a.at("penalties"), 2),
-                        Cell(a.at("success"), 2), e.at("cost").at("ms_per_decision").get<double>());
+                        Cell(a.at("success"), 2), e.at("cost").at("ms_per_decision").get<double>(), InferenceCell(e));
     }
     if (fs::exists(run / "dataset.json")) {
       // The behaviour data's own episodes, for comparison (violations and penalties per episode).
