@@ -18,15 +18,30 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// Whether two modules of the same architecture hold exactly the same parameters.
+bool SameParameters(const torch::nn::Module& x, const torch::nn::Module& y) {
+  const auto px = x.named_parameters(), py = y.named_parameters();
+  if (px.size() != py.size()) return false;
+  for (const auto& item : px) {
+    const at::Tensor* other = py.find(item.key());
+    if (other == nullptr || !torch::equal(item.value(), *other)) return false;
+  }
+  return true;
+}
+
+// The same plan options and inference seed for every model, so their plans can be compared.
+void PrepareToPlan(std::initializer_list<RsDiffuser*> models, const PlanOptions& options, uint64_t seed) {
+  for (RsDiffuser* m : models) {
+    m->SetPlanOptions(options);
+    m->SetInferenceSeed(seed);
+  }
+}
+
 // Every parameter and buffer of two models' files, compared exactly.
 void ExpectSameWeights(const fs::path& a, const fs::path& b) {
   RsDiffuser ma = RsDiffuser::LoadWeights(a), mb = RsDiffuser::LoadWeights(b);
   const auto compare = [](const torch::nn::Module& x, const torch::nn::Module& y, const char* what) {
-    const auto px = x.named_parameters(), py = y.named_parameters();
-    ASSERT_EQ(px.size(), py.size());
-    for (const auto& item : px) {
-      EXPECT_TRUE(torch::equal(item.value(), *py.find(item.key()))) << what << " " << item.key();
-    }
+    EXPECT_TRUE(SameParameters(x, y)) << what;
   };
   compare(*ma.planner(), *mb.planner(), "planner");
   compare(*ma.planner_ema(), *mb.planner_ema(), "planner_ema");
@@ -115,10 +130,7 @@ TEST(RsDiffuserTraining, SaveLoadRoundTripGivesIdenticalPlans) {
   p.risk = "cvar:0.1";
   p.sampler.guide_scale = 1.0;
   p.candidates = 2;
-  a.SetPlanOptions(p);
-  b.SetPlanOptions(p);
-  a.SetInferenceSeed(5);
-  b.SetInferenceSeed(5);
+  PrepareToPlan({&a, &b}, p, 5);
   const at::Tensor obs = torch::zeros({3, 2});
   const PlanResult ra = a.Plan(obs), rb = b.Plan(obs);
   EXPECT_TRUE(torch::equal(ra.plans, rb.plans));
@@ -262,24 +274,15 @@ TEST(RsDiffuserTraining, RankingCriticRanksAndChangesNothingElse) {
   ASSERT_TRUE(ranked.ranking_critic());
   EXPECT_FALSE(plain.ranking_critic());
   EXPECT_EQ(ranked.options().ranking_critic, "clean");
-  const auto same = [](const torch::nn::Module& x, const torch::nn::Module& y) {
-    for (const auto& item : x.named_parameters()) {
-      if (!torch::equal(item.value(), *y.named_parameters().find(item.key()))) return false;
-    }
-    return true;
-  };
-  EXPECT_TRUE(same(*plain.planner_ema(), *ranked.planner_ema()));
-  EXPECT_TRUE(same(*plain.critic(), *ranked.critic()));
-  EXPECT_TRUE(same(*plain.invdyn().module(), *ranked.invdyn().module()));
+  EXPECT_TRUE(SameParameters(*plain.planner_ema(), *ranked.planner_ema()));
+  EXPECT_TRUE(SameParameters(*plain.critic(), *ranked.critic()));
+  EXPECT_TRUE(SameParameters(*plain.invdyn().module(), *ranked.invdyn().module()));
   EXPECT_NE(core::ReadFile(dir / "ranked" / "train_log.csv").find("ranking_critic_loss"), std::string::npos);
 
   PlanOptions p;
   p.risk = "cvar:0.1";
   p.sampler.guide_scale = 2.0;
-  plain.SetPlanOptions(p);
-  ranked.SetPlanOptions(p);
-  plain.SetInferenceSeed(3);
-  ranked.SetInferenceSeed(3);
+  PrepareToPlan({&plain, &ranked}, p, 3);
   const at::Tensor obs = torch::zeros({3, 2});
   const PlanResult rp = plain.Plan(obs), rr = ranked.Plan(obs);
   EXPECT_TRUE(torch::equal(rp.plans, rr.plans));
@@ -295,11 +298,9 @@ TEST(RsDiffuserTraining, RankingCriticRanksAndChangesNothingElse) {
   RsDiffuser copy = RsDiffuser::LoadWeights(dir / "copy");
   RsDiffuser libtorch = RsDiffuser::LoadWeights(dir / "copy");
   p.candidates = 3;
-  ranked.SetPlanOptions(p);
-  copy.SetPlanOptions(p);
+  PrepareToPlan({&ranked, &copy}, p, 7);
   p.fused = false;
-  libtorch.SetPlanOptions(p);
-  for (RsDiffuser* m : {&ranked, &copy, &libtorch}) m->SetInferenceSeed(7);
+  PrepareToPlan({&libtorch}, p, 7);
   const PlanResult a = ranked.Plan(obs), b = copy.Plan(obs), c = libtorch.Plan(obs);
   EXPECT_TRUE(torch::equal(a.plans, b.plans));
   EXPECT_TRUE(torch::equal(a.quantiles, b.quantiles));
