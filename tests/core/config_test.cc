@@ -89,5 +89,57 @@ TEST(Config, AssignmentsReplayASection) {
   EXPECT_TRUE(a.Assignments("missing").empty());
 }
 
+constexpr const char* kPresetWithQualities = R"(
+[plan]
+scale = 10.0
+steps = 20
+[quality.expert.plan]
+scale = 3.0
+[quality.mixed.train]
+steps = 4000
+)";
+
+// The selected variant's keys replace the base preset's; the others change nothing; --set, applied
+// afterwards, still wins; and the variant table itself is not a setting CheckAllUsed complains about.
+TEST(Config, SelectedVariantReplacesBaseKeysAndSetStillWins) {
+  Config expert = Config::FromString(kPresetWithQualities, "hopper.toml");
+  EXPECT_EQ(expert.ApplyVariant("quality", "expert"), (std::vector<std::string>{"plan.scale=3.0"}));
+  EXPECT_DOUBLE_EQ(expert.GetDouble("plan.scale", 0), 3.0);
+  EXPECT_EQ(expert.GetInt("plan.steps", 0), 20);
+  EXPECT_EQ(expert.GetInt("train.steps", 1000), 1000);  // the mixed variant is not applied
+  EXPECT_FALSE(expert.Has("quality"));
+  expert.CheckAllUsed();
+
+  Config medium = Config::FromString(kPresetWithQualities, "hopper.toml");
+  EXPECT_TRUE(medium.ApplyVariant("quality", "medium").empty());
+  EXPECT_DOUBLE_EQ(medium.GetDouble("plan.scale", 0), 10.0);
+  EXPECT_EQ(medium.GetInt("plan.steps", 0), 20);
+  EXPECT_EQ(medium.GetInt("train.steps", 1000), 1000);
+  medium.CheckAllUsed();
+
+  Config with_set = Config::FromString(kPresetWithQualities);
+  with_set.ApplyVariant("quality", "expert");
+  with_set.Override("plan.scale=5");
+  EXPECT_DOUBLE_EQ(with_set.GetDouble("plan.scale", 0), 5.0);
+
+  Config no_variants = Config::FromString(kPreset);
+  EXPECT_TRUE(no_variants.ApplyVariant("quality", "expert").empty());
+}
+
+// A misspelt key in any variant, selected or not, is an error naming the variant's key; a variant
+// may not change a key's type.
+TEST(Config, VariantKeysAreCheckedEvenWhenNotSelected) {
+  Config c = Config::FromString("[plan]\nscale = 10.0\n[quality.expert.plan]\nscael = 3.0\n", "hopper.toml");
+  c.ApplyVariant("quality", "medium");
+  c.GetDouble("plan.scale", 0);
+  RSD_EXPECT_ERROR(c.CheckAllUsed(), "quality.expert.plan.scael");
+
+  Config typed = Config::FromString("[plan]\nscale = 10.0\n[quality.expert.plan]\nscale = \"big\"\n", "hopper.toml");
+  RSD_EXPECT_ERROR(typed.ApplyVariant("quality", "expert"), "[quality.expert] sets plan.scale to a string");
+
+  Config flat = Config::FromString("quality = \"expert\"\n", "hopper.toml");
+  RSD_EXPECT_ERROR(flat.ApplyVariant("quality", "expert"), "section of variants");
+}
+
 }  // namespace
 }  // namespace rsd::core

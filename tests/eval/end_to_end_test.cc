@@ -128,6 +128,22 @@ TEST(EndToEnd, MujocoCollectImportReplay) {
   EXPECT_TRUE(expert.metadata.count("behavior_return_mean"));
   EXPECT_LE(data::LoadD4rl(dir / "mixed.h5").size(), 600);
 
+  // A preset's [quality.<q>] table applies to data of that quality only, and --set still wins.
+  core::WriteFileAtomic(dir / "preset.toml",
+                        "[plan]\nscale = 10.0\nsteps = 5\n[quality.expert.plan]\nscale = 2.5\n"
+                        "[quality.medium.plan]\nsteps = 7\nscale = 3.5\n[train]\nsteps = 2\nbatch = 8\n"
+                        "[model]\nhorizon = 4\nplanner_d_model = 16\ncritic_d_model = 16\n");
+  ASSERT_EQ(RunRsd(rsd + " train --data " + d + "/expert.h5 --config " + d + "/preset.toml --out " + d + "/q_expert"), 0);
+  const std::string expert_config = core::ReadFile(dir / "q_expert/config.toml");
+  EXPECT_NE(expert_config.find("scale = 2.5"), std::string::npos) << expert_config;
+  EXPECT_NE(expert_config.find("steps = 5"), std::string::npos) << expert_config;
+  EXPECT_EQ(expert_config.find("quality"), std::string::npos) << expert_config;
+  ASSERT_EQ(RunRsd(rsd + " train --data " + d + "/medium.h5 --config " + d + "/preset.toml --out " + d +
+                   "/q_medium --set plan.scale=4"), 0);
+  const std::string medium_config = core::ReadFile(dir / "q_medium/config.toml");
+  EXPECT_NE(medium_config.find("scale = 4.0"), std::string::npos) << medium_config;
+  EXPECT_NE(medium_config.find("steps = 7"), std::string::npos) << medium_config;
+
   // Imports: relabel a D4RL-layout file, convert a Minari folder.
   ASSERT_EQ(RunRsd(rsd + " data import d4rl " + d + "/expert.h5 --relabel hopper --out " + d + "/relabelled.h5"), 0);
   EXPECT_TRUE(data::LoadD4rl(dir / "relabelled.h5").metadata.count("relabel"));

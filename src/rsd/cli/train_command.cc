@@ -54,6 +54,20 @@ void RunTrain(const TrainArgs& args) {
   } else if (args.resume && fs::exists(saved_config)) {
     config = core::Config::FromFile(saved_config);  // resume with the settings the run started with
   }
+  // The data is read first: its recorded quality (medium, expert, mixed) selects the preset's
+  // [quality.<q>] settings, which the --set overrides may still replace.
+  const data::OfflineDataset dataset = data::LoadDataset(args.data);
+  const auto quality = dataset.metadata.find("quality");
+  if (quality != dataset.metadata.end()) {
+    const std::vector<std::string> applied = config.ApplyVariant("quality", quality->second);
+    if (!applied.empty()) {
+      spdlog::info("preset settings for {} data: {}", quality->second, fmt::join(applied, " "));
+    }
+  } else if (config.Has("quality")) {
+    config.ApplyVariant("quality", "");
+    spdlog::warn("{} records no quality (medium/expert/mixed); the preset's [quality.*] settings are not applied",
+                 args.data);
+  }
   config.Override(args.sets);
   agents::RsDiffuserOptions options = agents::ReadRsDiffuserOptions(config);
   config.CheckAllUsed();
@@ -66,7 +80,6 @@ void RunTrain(const TrainArgs& args) {
               "{} already holds a trained model; pass --resume to continue it or choose another --out",
               dir.string());
   }
-  const data::OfflineDataset dataset = data::LoadDataset(args.data);
   fs::create_directories(run);
   config.WriteResolved(saved_config);
   eval::RecordCommand(run, CommandLine());

@@ -1,5 +1,6 @@
 #include "rsd/core/config.h"
 
+#include <map>
 #include <set>
 #include <sstream>
 #define TOML_EXCEPTIONS 1
@@ -15,6 +16,9 @@ struct Config::State {
   toml::table given;          // file contents plus overrides
   toml::table resolved;       // every key read, with the value used
   std::set<std::string> used;
+  // Keys that preset variants (ApplyVariant) set, as "<table>.<name>.<key>" → "<key>", checked
+  // against `used` by CheckAllUsed.
+  std::map<std::string, std::string> variant_keys;
 };
 
 namespace {
@@ -228,12 +232,53 @@ std::vector<int64_t> Config::GetIntList(std::string_view key,
   return value;
 }
 
+std::vector<std::string> Config::ApplyVariant(std::string_view table, std::string_view name) {
+  const std::string table_name(table);
+  const toml::node* node = state_->given.get(table_name);
+  if (node == nullptr) return {};
+  RSD_CHECK(node->is_table(), "config {}: '{}' must be a section of variants such as [{}.expert.plan]",
+            state_->source, table_name, table_name);
+  const toml::table variants = *node->as_table();
+  state_->given.erase(table_name);
+  std::vector<std::string> applied;
+  for (const auto& [variant_name, variant] : variants) {
+    const std::string prefix = table_name + "." + std::string(variant_name.str());
+    RSD_CHECK(variant.is_table(), "config {}: '{}' must be a section such as [{}.plan]", state_->source,
+              prefix, prefix);
+    std::vector<std::string> keys;
+    CollectLeaves(*variant.as_table(), "", keys);
+    for (const std::string& key : keys) {
+      state_->variant_keys.emplace(prefix + "." + key, key);
+      if (variant_name.str() != name) continue;
+      const toml::node& value = *Find(*variant.as_table(), key);
+      const auto parts = SplitKey(key);
+      toml::table& parent = ParentTable(state_->given, parts, key);
+      if (const toml::node* existing = parent.get(parts.back())) {
+        const bool int_for_float = existing->is_floating_point() && value.is_integer();
+        RSD_CHECK(existing->type() == value.type() || int_for_float,
+                  "config {}: [{}] sets {} to a {}, but the base preset has a {} there", state_->source,
+                  prefix, key, TypeName(value), TypeName(*existing));
+      }
+      std::ostringstream text;
+      value.visit([&](const auto& v) {
+        text << v;
+        parent.insert_or_assign(parts.back(), v);
+      });
+      applied.push_back(key + "=" + text.str());
+    }
+  }
+  return applied;
+}
+
 void Config::CheckAllUsed() const {
   std::vector<std::string> leaves;
   CollectLeaves(state_->given, "", leaves);
   std::vector<std::string> unknown;
   for (const auto& key : leaves) {
     if (state_->used.count(key) == 0) unknown.push_back(key);
+  }
+  for (const auto& [variant_key, key] : state_->variant_keys) {
+    if (state_->used.count(key) == 0) unknown.push_back(variant_key);
   }
   RSD_CHECK(unknown.empty(),
             "config {}: unknown key(s) {}; check the spelling against the preset files in configs/",

@@ -50,6 +50,15 @@ class Config {
 
   bool Has(std::string_view key) const;
 
+  // Preset variants: a preset may hold `[<table>.<name>.<section>]` tables (e.g. `[quality.expert.plan]`)
+  // whose keys replace the base preset's when the variant `name` is selected (rsd train selects the
+  // training data's recorded quality). Call it before the --set overrides so those still win. The
+  // whole `<table>` is removed from the settings; every key of every variant, selected or not, must
+  // name a key some component reads, which CheckAllUsed() enforces, so a typo in the expert variant
+  // fails on medium data too. Returns the applied assignments ("plan.scale=3.0"), empty when the
+  // preset has no such variant.
+  std::vector<std::string> ApplyVariant(std::string_view table, std::string_view name);
+
   // Every key under `section` (e.g. "env") as "section.key=value" (value in TOML syntax), so one
   // config's settings can be replayed onto another with Override.
   std::vector<std::string> Assignments(std::string_view section) const;
