@@ -79,6 +79,11 @@ std::string TypeName(const toml::node& node) {
   }
 }
 
+// A value may replace one of the same type; an integer may also replace a float.
+bool CanReplace(const toml::node& existing, const toml::node& value) {
+  return existing.type() == value.type() || (existing.is_floating_point() && value.is_integer());
+}
+
 void CollectLeaves(const toml::table& table, const std::string& prefix,
                    std::vector<std::string>& out) {
   for (const auto& [name, node] : table) {
@@ -139,8 +144,7 @@ void Config::Override(std::string_view assignment) {
   const auto parts = SplitKey(key);
   toml::table& parent = ParentTable(state_->given, parts, key);
   if (const toml::node* existing = parent.get(parts.back())) {
-    const bool int_for_float = existing->is_floating_point() && value.is_integer();
-    RSD_CHECK(existing->type() == value.type() || int_for_float,
+    RSD_CHECK(CanReplace(*existing, value),
               "--set {}: the config has a {} there, but '{}' is a {}", key, TypeName(*existing),
               value_text, TypeName(value));
   }
@@ -254,8 +258,7 @@ std::vector<std::string> Config::ApplyVariant(std::string_view table, std::strin
       const auto parts = SplitKey(key);
       toml::table& parent = ParentTable(state_->given, parts, key);
       if (const toml::node* existing = parent.get(parts.back())) {
-        const bool int_for_float = existing->is_floating_point() && value.is_integer();
-        RSD_CHECK(existing->type() == value.type() || int_for_float,
+        RSD_CHECK(CanReplace(*existing, value),
                   "config {}: [{}] sets {} to a {}, but the base preset has a {} there", state_->source,
                   prefix, key, TypeName(value), TypeName(*existing));
       }
