@@ -57,14 +57,13 @@ void RunTrain(const TrainArgs& args) {
   // The data is read first: its recorded quality (medium, expert, mixed) selects the preset's
   // [quality.<q>] settings, which the --set overrides may still replace.
   const data::OfflineDataset dataset = data::LoadDataset(args.data);
-  const auto quality = dataset.metadata.find("quality");
-  if (quality != dataset.metadata.end()) {
-    const std::vector<std::string> applied = config.ApplyVariant("quality", quality->second);
-    if (!applied.empty()) {
-      spdlog::info("preset settings for {} data: {}", quality->second, fmt::join(applied, " "));
-    }
-  } else if (config.Has("quality")) {
-    config.ApplyVariant("quality", "");
+  const auto recorded = dataset.metadata.find("quality");
+  const std::string quality = recorded == dataset.metadata.end() ? "" : recorded->second;
+  const bool preset_has_qualities = config.Has("quality");
+  const std::vector<std::string> applied = config.ApplyVariant("quality", quality);
+  if (!applied.empty()) {
+    spdlog::info("preset settings for {} data: {}", quality, fmt::join(applied, " "));
+  } else if (preset_has_qualities && quality.empty()) {
     spdlog::warn("{} records no quality (medium/expert/mixed); the preset's [quality.*] settings are not applied",
                  args.data);
   }
