@@ -8,6 +8,8 @@
 // softmax derivative) shows up as an error of order 1.
 #include <torch/torch.h>
 
+#include <iostream>
+
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/critic/fused_critic.h"
 #include "rsd/critic/quantile_critic.h"
@@ -33,7 +35,11 @@ class PerKernel {
   template <typename Body>
   void Run(const Body& body) {
     for (const PackedKernel kernel : {PackedKernel::kAvx512, PackedKernel::kAvx2, PackedKernel::kBlas}) {
-      if (!PackedKernelSupported(kernel)) continue;
+      if (!PackedKernelSupported(kernel)) {
+        // Said, not silent: the kernels this CPU has are still checked.
+        std::cout << "[   NOTE   ] the " << PackedKernelName(kernel) << " kernel is not checked: this CPU cannot run it\n";
+        continue;
+      }
       SetPackedKernel(kernel);
       SCOPED_TRACE(PackedKernelName(kernel));
       body();

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -193,7 +195,36 @@ PackedKernel DetectKernel() {
   return PackedKernel::kBlas;
 }
 
-std::atomic<PackedKernel> g_kernel{DetectKernel()};
+// The kernel in use; kUnset until the first call resolves it from the CPU and RSD_KERNELS.
+constexpr int kUnset = -1;
+std::atomic<int> g_kernel{kUnset};
+
+// RSD_KERNELS=avx512|avx2|blas forces one kernel set for the whole process (CI runs the suite
+// under each, so the AVX2 and BLAS paths are exercised on an AVX-512 machine too); unset or
+// empty means the best this CPU runs.
+PackedKernel InitialKernel() {
+  const char* env = std::getenv("RSD_KERNELS");
+  if (env == nullptr || *env == '\0') return DetectKernel();
+  const std::string name(env);
+  for (const PackedKernel k : {PackedKernel::kAvx512, PackedKernel::kAvx2, PackedKernel::kBlas}) {
+    if (name != PackedKernelName(k)) continue;
+    RSD_CHECK(PackedKernelSupported(k), "RSD_KERNELS={}: this CPU cannot run that kernel set; unset RSD_KERNELS "
+              "or pick one it runs ({})", name, DetectKernel() == PackedKernel::kAvx512 ? "avx512, avx2, blas"
+              : DetectKernel() == PackedKernel::kAvx2 ? "avx2, blas" : "blas");
+    return k;
+  }
+  RSD_FAIL("RSD_KERNELS='{}' is unknown; use avx512, avx2 or blas (or unset it)", name);
+}
+
+PackedKernel LoadKernel() {
+  int k = g_kernel.load();
+  if (k == kUnset) {
+    k = static_cast<int>(InitialKernel());
+    int expected = kUnset;
+    if (!g_kernel.compare_exchange_strong(expected, k)) k = expected;
+  }
+  return static_cast<PackedKernel>(k);
+}
 
 int64_t PanelWidth(PackedKernel kernel) {
   return kernel == PackedKernel::kAvx512 ? kAvx512Panel : kernel == PackedKernel::kAvx2 ? kAvx2Panel : 0;
@@ -201,7 +232,7 @@ int64_t PanelWidth(PackedKernel kernel) {
 
 }  // namespace
 
-PackedKernel ActivePackedKernel() { return g_kernel.load(); }
+PackedKernel ActivePackedKernel() { return LoadKernel(); }
 
 bool PackedKernelSupported(PackedKernel kernel) {
   switch (kernel) {
@@ -214,7 +245,7 @@ bool PackedKernelSupported(PackedKernel kernel) {
 
 void SetPackedKernel(PackedKernel kernel) {
   RSD_CHECK(PackedKernelSupported(kernel), "this CPU cannot run the {} kernel", PackedKernelName(kernel));
-  g_kernel.store(kernel);
+  g_kernel.store(static_cast<int>(kernel));
 }
 
 const char* PackedKernelName(PackedKernel kernel) {
@@ -249,7 +280,7 @@ void PackedLinear::Refresh(Packing& packing, bool transpose, int64_t panel) {
 }
 
 void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
-  PackedKernel kernel = g_kernel.load();
+  PackedKernel kernel = LoadKernel();
   const int64_t n = transpose ? layer_.out : layer_.in;
   // AVX-512 panels are 32 wide; a width that is only a multiple of 16 takes the AVX2 kernel.
   if (kernel == PackedKernel::kAvx512 && n % kAvx512Panel != 0) kernel = PackedKernel::kAvx2;
@@ -272,7 +303,7 @@ void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, in
 }
 
 bool MatmulForTrainingSupported(int64_t n) {
-  return g_kernel.load() == PackedKernel::kAvx512 && n % kAvx512Panel == 0;
+  return LoadKernel() == PackedKernel::kAvx512 && n % kAvx512Panel == 0;
 }
 
 void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb,
