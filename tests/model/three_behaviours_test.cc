@@ -1,6 +1,8 @@
 // One model, three behaviours: the paper's central claim on the controlled branch task.
 #include <torch/torch.h>
 
+#include <iostream>
+
 #include "branch_task.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -11,7 +13,8 @@
 namespace rsd::agents {
 namespace {
 
-constexpr int kPlans = 200;
+// 400 plans: a safe fraction near 0.93 then has a binomial SD of 0.013.
+constexpr int kPlans = 400;
 
 class ThreeBehaviours : public ::testing::Test {
  protected:
@@ -36,11 +39,24 @@ class ThreeBehaviours : public ::testing::Test {
     model_->SetInferenceSeed(11);
     const PlanResult r = model_->Plan(torch::zeros({kPlans, 2}));
     const at::Tensor final_x = r.plans.select(1, testing::kBranchLength).select(1, 0);
-    return (final_x > 0).to(torch::kFloat64).mean().item<double>();
+    const double safe = (final_x > 0).to(torch::kFloat64).mean().item<double>();
+    // Printed so that a run on a new CPU shows how far each result sits from its bound.
+    std::cout << "[   NOTE   ] " << risk << " at w = " << scale << ": safe fraction " << safe << "\n";
+    return safe;
   }
 
-  static constexpr int64_t kTrainSteps = 1500;
-  static constexpr double kScale = 10.0;
+  // Why 3,000 steps and w = 20 (issue #17): at 1,500 steps and w = 10 the result depended on the
+  // training run. Measured on an AVX-512 Xeon, training seeds 0–3 (the test uses seed 0):
+  //   1,500 steps, w = 10: cvar:0.1 safe fraction 0.925 / 0.725 / 0.98 / 0.965, upper:0.1 0.11 / 0.12 /
+  //   0 / 0.01 — seed 0's 0.11 failed the old bound of 0.1 here and passed with OPENBLAS_CORETYPE=Haswell,
+  //   and seed 1's critic was too young to steer 27 % of its plans off the risky branch at any w up to 40.
+  //   3,000 steps, w = 20: cvar:0.1 0.93 / 0.945 (seeds 1, 3), upper:0.1 0.055 / 0.
+  // w matters for the upper tail (its signal is a third of the lower tail's: the risky branch's
+  // upside +0.4 sits 0.31 above the safe branch's upper tail, its downside 0.91 below the lower
+  // one), not for CVaR, which saturates with w once the critic has learnt the tails. (Widening the
+  // upside to +1.0 made CVaR worse: the return range grew, so every unit-scale gap shrank.)
+  static constexpr int64_t kTrainSteps = 3000;
+  static constexpr double kScale = 20.0;
   static testing::TempDir* dir_;
   static data::OfflineDataset* dataset_;
   static RsDiffuser* model_;
@@ -50,18 +66,22 @@ testing::TempDir* ThreeBehaviours::dir_ = nullptr;
 data::OfflineDataset* ThreeBehaviours::dataset_ = nullptr;
 RsDiffuser* ThreeBehaviours::model_ = nullptr;
 
-// Without guidance the planner reproduces the data's 50/50 split: with 200 plans the count of safe
-// plans has SD √(200·¼) ≈ 7.1, so 100 ± 28 (4 SD) bounds it, i.e. a fraction in [0.36, 0.64].
+// Without guidance the planner reproduces the data's 50/50 split: with 400 plans the count of safe
+// plans has SD √(400·¼) = 10, so 200 ± 40 (4 SD) bounds it, i.e. a fraction in [0.4, 0.6].
 TEST_F(ThreeBehaviours, UnguidedMatchesDataFrequencies) {
-  EXPECT_NEAR(SafeFraction("none", 0.0), 0.5, 0.14);
+  EXPECT_NEAR(SafeFraction("none", 0.0), 0.5, 0.1);
 }
 
+// Bounds 0.85 and 0.15: the worst trained model measured (0.93, 0.055; see kTrainSteps) minus
+// 6 binomial SDs of 400 plans (0.013), i.e. the margin covers both the plans' sampling noise and the
+// spread between training runs that rounding differences on another CPU stand in for. Far from the
+// unguided 0.5 ± 0.1, so a flipped sign, a mean-only critic or a broken tail still fails.
 TEST_F(ThreeBehaviours, CvarGuidanceTakesTheSafeBranch) {
-  EXPECT_GE(SafeFraction("cvar:0.1", kScale), 0.9);
+  EXPECT_GE(SafeFraction("cvar:0.1", kScale), 0.85);
 }
 
 TEST_F(ThreeBehaviours, UpperTailGuidanceTakesTheRiskyBranch) {
-  EXPECT_LE(SafeFraction("upper:0.1", kScale), 0.1);
+  EXPECT_LE(SafeFraction("upper:0.1", kScale), 0.15);
 }
 
 // The critic's quantiles on each branch's clean start windows, averaged over the 200 episodes of
