@@ -51,12 +51,12 @@ struct EvalArgs {
 
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
                       const std::vector<eval::EvalRun>& runs) {
-  std::string csv = "seed,episode,return,length,violations,penalties,terminated\n";
+  std::string csv = "seed,episode,return,length,violations,penalties,terminated,reached_goal\n";
   for (size_t s = 0; s < runs.size(); ++s) {
     for (size_t i = 0; i < runs[s].episodes.size(); ++i) {
       const eval::EpisodeRecord& e = runs[s].episodes[i];
-      csv += fmt::format("{},{},{:.6g},{},{},{},{}\n", seeds[s], i, e.episode_return, e.length,
-                         e.violations, e.penalties, int(e.terminated));
+      csv += fmt::format("{},{},{:.6g},{},{},{},{},{}\n", seeds[s], i, e.episode_return, e.length,
+                         e.violations, e.penalties, int(e.terminated), int(e.reached_goal));
     }
   }
   core::WriteFileAtomic(path, csv);

@@ -31,6 +31,7 @@ struct StepResult {
   std::vector<double> obs;
   double reward = 0.0;      // penalties included
   bool terminated = false;  // a true end (goal reached, fell over): no future reward
+  bool reached_goal = false;  // the end was the goal (navigation); terminated without it = fell
   bool truncated = false;   // the time limit
   bool risky = false;       // the risky condition held this step (a violation)
   bool penalized = false;   // the random penalty fired this step

@@ -62,6 +62,7 @@ StepResult RiskyPointMass::Step(const std::vector<double>& action) {
     r.penalized = true;
   }
   r.terminated = distance < options_.goal_tolerance;
+  r.reached_goal = r.terminated;
   const double ax = std::clamp(action[0], -options_.max_action, options_.max_action);
   const double ay = std::clamp(action[1], -options_.max_action, options_.max_action);
   x_ = std::clamp(x_ + ax, 0.0, 1.0);

@@ -13,7 +13,9 @@ EpisodeMetrics ComputeMetrics(const std::vector<EpisodeRecord>& episodes) {
     m.violations += e.violations;
     m.penalties += e.penalties;
     m.length += e.length;
-    m.success += e.terminated ? 1 : 0;
+    m.goal_reached += e.reached_goal ? 1 : 0;
+    m.fell += e.terminated && !e.reached_goal ? 1 : 0;
+    m.timed_out += e.terminated ? 0 : 1;
   }
   const risk::ReturnStats s = risk::SummarizeReturns(returns, 0.1);
   m.mean = s.mean;
@@ -24,7 +26,9 @@ EpisodeMetrics ComputeMetrics(const std::vector<EpisodeRecord>& episodes) {
   m.violations /= n;
   m.penalties /= n;
   m.length /= n;
-  m.success /= n;
+  m.goal_reached /= n;
+  m.fell /= n;
+  m.timed_out /= n;
   return m;
 }
 
@@ -42,14 +46,17 @@ SeedAggregate Aggregate(const std::vector<EpisodeMetrics>& per_seed) {
   a.violations = spread(&EpisodeMetrics::violations);
   a.penalties = spread(&EpisodeMetrics::penalties);
   a.length = spread(&EpisodeMetrics::length);
-  a.success = spread(&EpisodeMetrics::success);
+  a.goal_reached = spread(&EpisodeMetrics::goal_reached);
+  a.fell = spread(&EpisodeMetrics::fell);
+  a.timed_out = spread(&EpisodeMetrics::timed_out);
   return a;
 }
 
 nlohmann::json ToJson(const EpisodeMetrics& m) {
   return {{"episodes", m.episodes},     {"mean", m.mean},           {"median", m.median},
           {"cvar_0.1", m.cvar},         {"violations", m.violations}, {"penalties", m.penalties},
-          {"length", m.length},         {"success", m.success},     {"cvar_clamped", m.cvar_clamped}};
+          {"length", m.length},         {"goal_reached", m.goal_reached}, {"fell", m.fell},
+          {"timed_out", m.timed_out},   {"cvar_clamped", m.cvar_clamped}};
 }
 
 nlohmann::json ToJson(const SeedAggregate& a) {
@@ -57,7 +64,8 @@ nlohmann::json ToJson(const SeedAggregate& a) {
   return {{"seeds", a.seeds},          {"mean", pair(a.mean)},
           {"median", pair(a.median)},  {"cvar_0.1", pair(a.cvar)},
           {"violations", pair(a.violations)}, {"penalties", pair(a.penalties)},
-          {"length", pair(a.length)},  {"success", pair(a.success)}};
+          {"length", pair(a.length)},  {"goal_reached", pair(a.goal_reached)},
+          {"fell", pair(a.fell)},      {"timed_out", pair(a.timed_out)}};
 }
 
 }  // namespace rsd::eval

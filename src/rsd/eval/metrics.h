@@ -16,7 +16,9 @@ struct EpisodeMetrics {
   double violations = 0;                  // mean per episode
   double penalties = 0;                   // mean per episode
   double length = 0;                      // mean episode length
-  double success = 0;                     // fraction of episodes that terminated (reached the goal)
+  // How episodes ended, as fractions that sum to 1: at the goal (navigation), terminated without
+  // reaching a goal (a locomotion robot fell over), or cut by the time limit.
+  double goal_reached = 0, fell = 0, timed_out = 0;
   bool cvar_clamped = false;              // fewer than 10 episodes: one used for CVaR
 };
 
@@ -28,7 +30,7 @@ struct MetricSpread {
 };
 struct SeedAggregate {
   int seeds = 0;
-  MetricSpread mean, median, cvar, violations, penalties, length, success;
+  MetricSpread mean, median, cvar, violations, penalties, length, goal_reached, fell, timed_out;
 };
 
 SeedAggregate Aggregate(const std::vector<EpisodeMetrics>& per_seed);

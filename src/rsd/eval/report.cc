@@ -15,6 +15,9 @@ namespace {
 
 // The paper's RS-Diffuser row for a task (Tables 1-2; BENCHMARKS.md), empty when it has none.
 // Locomotion tables give CVaR_0.1 and mean only, per data quality.
+// Navigation tasks end at a goal; the locomotion robots' only termination is a fall.
+bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
+
 std::string PaperRow(const std::string& env, const std::string& quality) {
   if (env == "risky-pointmass") return "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
   if (env == "risky-ant") return "| paper RS-Diffuser | | −365.1 | −371.5 | −574.3 | 269.0 | | | |\n";
@@ -99,14 +102,18 @@ fs::path WriteRunReport(const fs::path& run) {
     md += fmt::format("Environment `{}`, {} episodes per seed, {} seed(s); each cell is mean ± std over seeds.\n\n",
                       first.at("env").get<std::string>(), first.at("episodes").get<int>(),
                       first.at("aggregate").at("seeds").get<int>());
-    md += "| risk | scale | mean | median | CVaR_0.1 | violations | penalties | success | ms/decision | inference |\n";
+    // How episodes ended: navigation tasks end at the goal, locomotion robots end by falling.
+    const bool navigation = IsNavigation(first.at("env").get<std::string>());
+    const char* end_field = navigation ? "goal_reached" : "fell";
+    md += fmt::format("| risk | scale | mean | median | CVaR_0.1 | violations | penalties | {} | ms/decision | inference |\n",
+                      navigation ? "goal reached" : "fell");
     md += "|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& e : evals) {
       const auto& a = e.at("aggregate");
       md += fmt::format("| `{}` | {} | {} | {} | {} | {} | {} | {} | {:.1f} | {} |\n", e.at("risk").get<std::string>(),
                         e.at("scale").get<double>(), Cell(a.at("mean"), 2), Cell(a.at("median"), 2),
                         Cell(a.at("cvar_0.1"), 2), Cell(a.at("violations"), 2), Cell(a.at("penalties"), 2),
-                        Cell(a.at("success"), 2), e.at("cost").at("ms_per_decision").get<double>(), InferenceCell(e));
+                        Cell(a.at(end_field), 2), e.at("cost").at("ms_per_decision").get<double>(), InferenceCell(e));
     }
     if (fs::exists(run / "dataset.json")) {
       // The behaviour data's own episodes, for comparison (violations and penalties per episode).

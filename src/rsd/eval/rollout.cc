@@ -77,6 +77,7 @@ EvalRun RunEpisodes(const std::string& env_name, core::Config& env_config, agent
       e.violations += r.risky ? 1 : 0;
       e.penalties += r.penalized ? 1 : 0;
       e.terminated = r.terminated;
+      e.reached_goal = r.reached_goal;
       obs[i] = r.obs;
       const std::vector<double> p = envs.at(i).Position();
       if (!p.empty()) {

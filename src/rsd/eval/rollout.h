@@ -19,7 +19,8 @@ struct EpisodeRecord {
   int length = 0;
   int violations = 0;
   int penalties = 0;
-  bool terminated = false;
+  bool terminated = false;    // ended by the environment (goal or fall), not by the time limit
+  bool reached_goal = false;  // terminated at the goal (navigation tasks)
   std::vector<double> path_x, path_y;  // positions visited (for arena plots); empty if none
 };
 

@@ -105,6 +105,7 @@ StepResult RiskyAnt::Step(const std::vector<double>& action) {
     r.penalized = true;
   }
   r.terminated = distance < options_.goal_tolerance;
+  r.reached_goal = r.terminated;
   if (r.terminated) r.reward += options_.goal_bonus;
   r.truncated = !r.terminated && steps_ >= options_.max_steps;
   return r;
