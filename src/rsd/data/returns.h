@@ -3,8 +3,11 @@
 // R_t = Σ_{ℓ=0}^{T_e−t−1} γ^ℓ r_{t+ℓ}, restarted at every episode boundary. At a terminal the sum
 // simply stops (no future reward exists). At a time-limit truncation, or where the dataset ends,
 // the future is unknown; rsd cuts the sum at the last stored reward, exactly as eq. 6 reads with
-// T_e the last stored index, and does not bootstrap. Near such a cut the target is biased low by at
-// most γ^{T_e−t}·|V|, which for γ = 0.99 and 100+ step episodes matters only for the last steps.
+// T_e the last stored index, and does not bootstrap. Near such a cut the target misses the
+// discounted value of what would have followed, γ^{T_e−t}·V(s_{T_e}): it is biased low where that
+// value is positive (locomotion) and biased high where it is negative (PointMass and Ant, whose
+// per-step rewards are negative distances). For γ = 0.99 and 100+ step episodes this matters only
+// for the last steps before the cut.
 //
 //   std::vector<double> rtg = rsd::data::DiscountedReturnsToGo(dataset, 0.99);  // [S]
 #pragma once
