@@ -35,7 +35,8 @@ target_compile_definitions(rsd_model_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOU
 add_executable(rsd_three_behaviours_test model/three_behaviours_test.cc)
 target_link_libraries(rsd_three_behaviours_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
 add_test(NAME ThreeBehaviours COMMAND rsd_three_behaviours_test)
-set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast)
+# COST: start the two longest tests first so they overlap the many short ones.
+set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast COST 1000)
 
 target_link_libraries(rsd_test_support INTERFACE rsd::envs rsd::eval)
 
@@ -48,4 +49,4 @@ target_compile_definitions(rsd_end_to_end_test PRIVATE RSD_BINARY="$<TARGET_FILE
                            RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(rsd_end_to_end_test rsd)
 add_test(NAME EndToEnd COMMAND rsd_end_to_end_test)
-set_tests_properties(EndToEnd PROPERTIES LABELS fast)
+set_tests_properties(EndToEnd PROPERTIES LABELS fast COST 500)

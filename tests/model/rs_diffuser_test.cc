@@ -139,6 +139,51 @@ TEST(RsDiffuserTraining, SaveLoadRoundTripGivesIdenticalPlans) {
   EXPECT_TRUE(torch::equal(ra.plans.select(1, 0), obs));  // frame 0 is the given state
 }
 
+// With C candidates per state the plan kept is the one of highest ρ (argmax, not argmin, not the
+// first): planning C copies of one state with one candidate each draws the same C candidates (the
+// same [C, H+1, D] noise from the same seed), so their ρ values are the candidates' ρ, and the kept
+// plan must equal the candidate with the largest one. Checked for a lower-tail and an upper-tail
+// risk, and for `none`, which ranks by the mean (issue #17: no test caught an argmin).
+TEST(RsDiffuserPlanning, KeepsTheCandidateOfHighestRho) {
+  testing::TempDir dir;
+  TrainRsDiffuser(testing::BranchDataset(2, 40), testing::SmallOptions(60), dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  constexpr int64_t kCandidates = 6;
+  for (const std::string risk : {"cvar:0.1", "upper:0.1", "none"}) {
+    SCOPED_TRACE(risk);
+    PlanOptions p;
+    p.risk = risk;
+    p.sampler.guide_scale = risk == "none" ? 0.0 : 1.0;
+    p.sampler.steps = 4;
+    p.candidates = 1;
+    model.SetPlanOptions(p);
+    model.SetInferenceSeed(21);
+    const PlanResult each = model.Plan(torch::zeros({kCandidates, 2}));  // the C candidates, one per row
+    p.candidates = static_cast<int>(kCandidates);
+    model.SetPlanOptions(p);
+    model.SetInferenceSeed(21);
+    const PlanResult kept = model.Plan(torch::zeros({1, 2}));
+    const int64_t best = each.rho.argmax().item<int64_t>();
+    const int64_t worst = each.rho.argmin().item<int64_t>();
+    ASSERT_GT(each.rho[best].item<double>() - each.rho[worst].item<double>(), 1e-4) << "candidates must differ";
+    EXPECT_TRUE(torch::allclose(kept.plans[0], each.plans[best], 1e-5, 1e-5));
+    EXPECT_NEAR(kept.rho[0].item<double>(), each.rho[best].item<double>(), 1e-5);
+  }
+}
+
+// A guided risk at w = 0 would label unguided plans with a risk; Plan refuses it (issue #17).
+TEST(RsDiffuserPlanning, GuidedRiskWithZeroScaleIsAnError) {
+  testing::TempDir dir;
+  TrainRsDiffuser(testing::BranchDataset(2, 20), testing::SmallOptions(4), dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  PlanOptions p;  // risk cvar:0.1, w = 0: the library defaults
+  model.SetPlanOptions(p);
+  RSD_EXPECT_ERROR(model.Plan(torch::zeros({1, 2})), "w = 0");
+  p.risk = "none";
+  model.SetPlanOptions(p);
+  EXPECT_EQ(model.Plan(torch::zeros({1, 2})).plans.size(0), 1);
+}
+
 // execute = K: the K actions decode consecutive planned transitions, the first equals Act's
 // action, and the plan itself does not depend on K (same seed, same sampler draws).
 TEST(RsDiffuserPlanning, ActionChunkDecodesConsecutivePlannedStates) {

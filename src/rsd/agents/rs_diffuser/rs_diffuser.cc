@@ -205,6 +205,11 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
     const at::Tensor eps = planner_ema_->forward(input, last_t);  // planner_ema_ holds no grads
     return torch::autograd::grad({eps}, {input}, {v})[0];
   };
+  // A guided risk at w = 0 would sample unguided plans under a risk label (issue #17): refuse it.
+  RSD_CHECK(!guide_ || plan_options_.sampler.guide_scale != 0.0,
+            "risk '{}' guides the plans with plan.scale w, but w = 0, so the plans would be unguided; set "
+            "plan.scale (rsd eval/plan --scale W, e.g. the presets' 10) or plan with --risk none",
+            plan_options_.risk);
   diffusion::SamplerCounts sampler_counts;
   diffusion::SamplerOptions sampler = plan_options_.sampler;
   if (!guide_) sampler.guide_scale = 0.0;
