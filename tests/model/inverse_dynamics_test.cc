@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
+
 #include "test_util.h"
 
 namespace rsd::dynamics {
@@ -47,6 +49,22 @@ TEST_P(InverseDynamicsVariants, LearnsTheInverseMap) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Kinds, InverseDynamicsVariants, ::testing::Values("mlp", "diffusion"));
+
+// Sampling starts from N(0, I), so training's last step must be (nearly) pure noise: ᾱ_K =
+// exp(−0.1 − ½·9.9) = exp(−5.05) for every K, and ᾱ falls at every step. The old linear schedule
+// ended at ᾱ_10 ≈ 0.6 and fails the first check (issue #17).
+TEST(InverseDynamics, DiffusionScheduleEndsAtTheNoiseSamplingStartsFrom) {
+  for (const int k : {1, 5, 10, 20}) {
+    SCOPED_TRACE(k);
+    const std::vector<double> ab = InverseDynamicsAlphaBars(k);
+    ASSERT_EQ(ab.size(), static_cast<size_t>(k + 1));
+    EXPECT_EQ(ab.front(), 1.0);
+    EXPECT_LT(ab.back(), 0.01);
+    EXPECT_NEAR(ab.back(), std::exp(-5.05), 1e-12);
+    for (int i = 1; i <= k; ++i) EXPECT_LT(ab[i], ab[i - 1]);
+  }
+  RSD_EXPECT_ERROR(InverseDynamicsAlphaBars(0), "at least 1 step");
+}
 
 TEST(InverseDynamics, UnknownKindIsAnError) {
   InverseDynamicsOptions o;

@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include <cmath>
+
 #include "rsd/core/error.h"
 #include "rsd/nn/mlp.h"
 #include "rsd/nn/time_embedding.h"
@@ -56,16 +58,10 @@ class DiffusionInverseDynamics : public InverseDynamics {
       : steps_(o.diffusion_steps),
         act_dim_(act_dim),
         net_(std::make_shared<DenoiserNet>(obs_dim, act_dim, o)) {
-    RSD_CHECK(steps_ >= 1, "inverse-dynamics diffusion needs at least 1 step, got {}", steps_);
-    // β_k linear from 1e-4 to 0.1 over K steps (for K = 10 the final ᾱ ≈ 0.6; x̂_0 clipping and
-    // the conditioning on (s, s') make the short chain adequate, as in the paper's setup).
-    double alpha_bar = 1.0;
-    alpha_bar_.push_back(1.0);
-    for (int k = 1; k <= steps_; ++k) {
-      const double beta = steps_ == 1 ? 0.1 : 1e-4 + (0.1 - 1e-4) * (k - 1) / (steps_ - 1);
-      alpha_bar *= 1.0 - beta;
-      alpha_bar_.push_back(alpha_bar);
-    }
+    // The schedule ends near pure noise (ᾱ_K ≈ 0.006), matching the N(0, I) Predict starts from.
+    // (Until issue #17 a linear β from 1e-4 to 0.1 left ᾱ_K ≈ 0.6: trained on a_K that still held
+    // 77 % of the action, sampled from noise that held none.)
+    alpha_bar_ = InverseDynamicsAlphaBars(steps_);
   }
 
   at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
@@ -105,6 +101,18 @@ class DiffusionInverseDynamics : public InverseDynamics {
 };
 
 }  // namespace
+
+std::vector<double> InverseDynamicsAlphaBars(int steps) {
+  RSD_CHECK(steps >= 1, "inverse-dynamics diffusion needs at least 1 step, got {}", steps);
+  constexpr double kBetaMin = 0.1, kBetaMax = 10.0;
+  std::vector<double> alpha_bar{1.0};
+  const double k_total = steps;
+  for (int k = 1; k <= steps; ++k) {
+    const double alpha = std::exp(-kBetaMin / k_total - 0.5 * (kBetaMax - kBetaMin) * (2.0 * k - 1.0) / (k_total * k_total));
+    alpha_bar.push_back(alpha_bar.back() * alpha);
+  }
+  return alpha_bar;
+}
 
 std::unique_ptr<InverseDynamics> MakeInverseDynamics(const InverseDynamicsOptions& options,
                                                      int64_t obs_dim, int64_t act_dim) {

@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace rsd::dynamics {
 
@@ -36,6 +37,12 @@ class InverseDynamics {
   // The learned weights, for optimizers and checkpoints.
   virtual std::shared_ptr<torch::nn::Module> module() = 0;
 };
+
+// The diffusion variant's ᾱ_0 = 1, ᾱ_1 … ᾱ_K: the discrete variance-preserving schedule
+// β_k = 1 − exp(−β_min/K − ½(β_max − β_min)(2k − 1)/K²), β_min = 0.1, β_max = 10 (Diffusion-QL's
+// "vp" schedule for short action chains), so ᾱ_K = exp(−β_min − ½(β_max − β_min)) ≈ 0.0064 for any
+// K and the chain's end is the N(0, I) that sampling starts from.
+std::vector<double> InverseDynamicsAlphaBars(int steps);
 
 std::unique_ptr<InverseDynamics> MakeInverseDynamics(const InverseDynamicsOptions& options,
                                                      int64_t obs_dim, int64_t act_dim);
