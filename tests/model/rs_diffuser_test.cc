@@ -2,8 +2,12 @@
 
 #include <torch/torch.h>
 
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "branch_task.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -75,8 +79,71 @@ TEST(RsDiffuserTraining, ResumeEqualsUninterruptedRun) {
   EXPECT_EQ(s.first_step, 5);
   EXPECT_EQ(s.last_step, 10);
   ExpectSameWeights(LatestCheckpoint(dir / "straight"), LatestCheckpoint(dir / "resumed"));
-  EXPECT_EQ(core::ReadFile(dir / "straight" / "train_log.csv").substr(0, 60),
-            core::ReadFile(dir / "resumed" / "train_log.csv").substr(0, 60));
+}
+
+// train_log.csv without its one wall-clock column (steps_per_s), which no two runs share.
+std::string LogWithoutTimings(const fs::path& path) {
+  std::istringstream in(core::ReadFile(path));
+  std::string line, out;
+  int timing_column = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (timing_column < 0) {
+      timing_column = static_cast<int>(std::find(cells.begin(), cells.end(), "steps_per_s") - cells.begin());
+    }
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (static_cast<int>(c) != timing_column) out += cells[c] + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// A run killed between checkpoints: its directory holds the checkpoints up to the last one
+// written (step 4), and log rows past it (steps 6 and 9, written before the kill). Resuming must
+// reproduce the uninterrupted run exactly: weights, optimizer and generator state (the checkpoint
+// files byte for byte) and every train_log.csv row — including the row at step 6, whose window
+// (steps 4–6) straddles the checkpoint, so the partial window sums must travel in the checkpoint.
+TEST(RsDiffuserTraining, KilledRunResumesToTheSameFilesAndLog) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(1, 20);
+  RsDiffuserOptions o = testing::SmallOptions(10);
+  o.train.log_every = 3;
+  o.train.checkpoint_every = 4;  // checkpoints 4, 8, 10; log rows 3, 6, 9, 10
+  o.model.ranking_critic = "clean";
+  TrainRsDiffuser(d, o, dir / "straight", false);
+  fs::copy(dir / "straight", dir / "killed", fs::copy_options::recursive);
+  fs::remove_all(dir / "killed" / "checkpoints" / "00000008");
+  fs::remove_all(dir / "killed" / "checkpoints" / "00000010");
+  core::WriteFileAtomic(dir / "killed" / "checkpoints" / "latest", "00000004\n");
+  const TrainSummary s = TrainRsDiffuser(d, o, dir / "killed", true);
+  EXPECT_EQ(s.first_step, 4);
+  const std::string straight_log = LogWithoutTimings(dir / "straight" / "train_log.csv");
+  EXPECT_EQ(std::count(straight_log.begin(), straight_log.end(), '\n'), 5) << straight_log;  // header + 4 rows
+  EXPECT_EQ(straight_log, LogWithoutTimings(dir / "killed" / "train_log.csv"));
+  const auto same_file = [&](const char* file) {
+    return core::ReadFile(LatestCheckpoint(dir / "straight") / file) ==
+           core::ReadFile(LatestCheckpoint(dir / "killed") / file);
+  };
+  EXPECT_TRUE(same_file("model.pt")) << "weights differ";
+  // train_state.pt holds the same tensors, but LibTorch writes Adam's per-parameter state in the
+  // order of a pointer-keyed map, so its bytes (and the size train_state.json records) may be
+  // ordered differently. What matters is that the state behaves the same: two more steps from
+  // each checkpoint must give byte-identical weights and the same sampler and generator state.
+  const auto state_without_sizes = [&](const char* run) {
+    nlohmann::json meta = nlohmann::json::parse(core::ReadFile(LatestCheckpoint(dir / run) / "train_state.json"));
+    meta.erase("files");
+    return meta;
+  };
+  EXPECT_EQ(state_without_sizes("straight"), state_without_sizes("killed"));
+  RsDiffuserOptions longer = o;
+  longer.train.steps = 12;
+  TrainRsDiffuser(d, longer, dir / "straight", true);
+  TrainRsDiffuser(d, longer, dir / "killed", true);
+  EXPECT_TRUE(same_file("model.pt")) << "weights differ two steps after the resume: optimizer state differs";
+  EXPECT_EQ(state_without_sizes("straight"), state_without_sizes("killed"));
 }
 
 // The branch task with the risky branch's penalty never fired in the data (its final reward is

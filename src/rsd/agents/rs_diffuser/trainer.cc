@@ -48,6 +48,12 @@ struct TrainState {
   at::Generator generator;
   std::unique_ptr<data::WindowSampler> sampler;
   int64_t step = 0;
+  // The losses summed since the last train_log.csv row: checkpointed, so a run resumed between
+  // two log rows writes the same next row as one that never stopped.
+  struct LogWindow {
+    double planner = 0, critic = 0, invdyn = 0, ranking = 0;
+    int64_t steps = 0;
+  } window;
 };
 
 void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState& state) {
@@ -70,6 +76,9 @@ void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState
     nlohmann::json meta = {{"step", state.step},
                            {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}}};
     for (uint64_t word : state.sampler->rng().State()) meta["sampler_rng"].push_back(std::to_string(word));
+    const TrainState::LogWindow& w = state.window;  // JSON numbers keep doubles exactly (17 digits)
+    meta["log_window"] = {{"planner", w.planner}, {"critic", w.critic}, {"invdyn", w.invdyn},
+                          {"ranking", w.ranking}, {"steps", w.steps}};
     core::WriteFileAtomic(temp / "train_state.json", meta.dump(2) + "\n");
   });
   core::WriteFileAtomic(run_dir / "checkpoints" / "latest", CheckpointName(state.step) + "\n");
@@ -84,6 +93,11 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
     std::array<uint64_t, 4> words{};
     for (size_t i = 0; i < 4; ++i) words[i] = std::stoull(meta.at("sampler_rng").at(i).get<std::string>());
     state.sampler->rng().SetState(words);
+    if (meta.contains("log_window")) {  // absent in checkpoints written before it was kept
+      const nlohmann::json& w = meta.at("log_window");
+      state.window = {w.at("planner").get<double>(), w.at("critic").get<double>(), w.at("invdyn").get<double>(),
+                      w.at("ranking").get<double>(), w.at("steps").get<int64_t>()};
+    }
   } catch (const nlohmann::json::exception& e) {
     RSD_FAIL("checkpoint {}: train_state.json is damaged ({})", dir.string(), e.what());
   }
@@ -224,8 +238,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   TruncateLog(log_path, state.step, ranking_critic ? kLogHeaderWithRanker : kLogHeader);
 
   core::ProgressLine progress("train", to.steps);
-  double sum_p = 0, sum_c = 0, sum_i = 0, sum_r = 0;
-  int64_t window = 0;
+  TrainState::LogWindow& window = state.window;
   auto window_start = std::chrono::steady_clock::now();
   while (state.step < to.steps) {
     const data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
@@ -264,24 +277,24 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     model->UpdateEma(to.ema_decay, step);
     state.step = step;
 
-    sum_p += planner_loss;
-    sum_c += critic_loss;
-    sum_i += invdyn_loss;
-    sum_r += ranking_loss;
-    ++window;
+    window.planner += planner_loss;
+    window.critic += critic_loss;
+    window.invdyn += invdyn_loss;
+    window.ranking += ranking_loss;
+    ++window.steps;
     if (step % to.log_every == 0 || step == to.steps) {
       const auto now = std::chrono::steady_clock::now();
       const double seconds = std::chrono::duration<double>(now - window_start).count();
-      summary.planner_loss = sum_p / window;
-      summary.critic_loss = sum_c / window;
-      summary.invdyn_loss = sum_i / window;
-      summary.ranking_critic_loss = sum_r / window;
+      const double n = static_cast<double>(window.steps);
+      summary.planner_loss = window.planner / n;
+      summary.critic_loss = window.critic / n;
+      summary.invdyn_loss = window.invdyn / n;
+      summary.ranking_critic_loss = window.ranking / n;
       std::ofstream log(log_path, std::ios::app);
       log << fmt::format("{},{:.6g},{:.6g},{:.6g},{:.3f}", step, summary.planner_loss, summary.critic_loss,
-                         summary.invdyn_loss, window / std::max(seconds, 1e-9));
+                         summary.invdyn_loss, n / std::max(seconds, 1e-9));
       log << (ranking_critic ? fmt::format(",{:.6g}\n", summary.ranking_critic_loss) : std::string("\n"));
-      sum_p = sum_c = sum_i = sum_r = 0;
-      window = 0;
+      window = {};
       window_start = now;
     }
     progress.Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}{}", summary.planner_loss,
