@@ -41,7 +41,7 @@ set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast COST 1000)
 target_link_libraries(rsd_test_support INTERFACE rsd::envs rsd::eval)
 
 rsd_add_test_binary(rsd_benchmark_tests fast
-  envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc)
+  envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc eval/rollout_test.cc)
 
 add_executable(rsd_end_to_end_test eval/end_to_end_test.cc)
 target_link_libraries(rsd_end_to_end_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
