@@ -50,3 +50,10 @@ target_compile_definitions(rsd_end_to_end_test PRIVATE RSD_BINARY="$<TARGET_FILE
 add_dependencies(rsd_end_to_end_test rsd)
 add_test(NAME EndToEnd COMMAND rsd_end_to_end_test)
 set_tests_properties(EndToEnd PROPERTIES LABELS fast COST 500)
+
+# The offline baselines and their shared toolkit.
+rsd_add_test_binary(rsd_baselines_tests fast baselines/quantile_test.cc baselines/baselines_test.cc)
+target_link_libraries(rsd_baselines_tests PRIVATE rsd::baselines)
+target_compile_definitions(rsd_baselines_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+rsd_add_test_binary(rsd_baselines_slow_tests slow baselines/baselines_slow_test.cc)
+target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)

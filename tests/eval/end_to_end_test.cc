@@ -96,6 +96,56 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(RunRsd(rsd + " data info " + d + "/missing.h5"), 0);
 }
 
+// The baselines through the same commands: `rsd train --algo`, `--resume`, `rsd eval` (its JSON's
+// per-seed mean equals the mean of that seed's returns in the episodes CSV), `rsd act`, and the
+// errors for settings a baseline does not have.
+TEST(EndToEnd, BaselinesTrainEvalAct) {
+  testing::TempDir dir;
+  const std::string rsd = RSD_BINARY;
+  const std::string d = dir.path().string();
+  ASSERT_EQ(RunRsd(rsd + " collect --env risky-pointmass --out " + d + "/pm.h5 --set collect.total_steps=300"
+                " --set collect.random_steps=200 --set sac.hidden=32 --set sac.batch=32"), 0);
+  const std::string small = " --set train.steps=6 --set train.batch=16 --set train.checkpoint_every=3";
+  ASSERT_EQ(RunRsd(rsd + " train --algo cql --data " + d + "/pm.h5 --config " RSD_SOURCE_DIR
+                "/configs/baselines/cql_pointmass_cpu.toml --out " + d + "/cql --seeds 0,1 --set cql.hidden=16" + small), 0);
+  ASSERT_EQ(RunRsd(rsd + " train --data " + d + "/pm.h5 --out " + d + "/cql --seeds 0,1 --resume --set train.steps=8"), 0);
+  EXPECT_NE(core::ReadFile(dir / "cql/seed_1/train_log.csv").find("\n8,"), std::string::npos);
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 4"), 0);
+  const nlohmann::json e = nlohmann::json::parse(core::ReadFile(dir / "cql/eval/mean.json"));
+  EXPECT_EQ(e.at("algo").get<std::string>(), "cql");
+  EXPECT_EQ(e.at("train_steps").get<int>(), 8);
+  ASSERT_EQ(e.at("per_seed").size(), 2U);
+  const std::string csv = core::ReadFile(dir / "cql/eval/mean_episodes.csv");
+  const std::vector<double> seeds = CsvColumn(csv, "seed"), returns = CsvColumn(csv, "return");
+  for (int s = 0; s < 2; ++s) {
+    double sum = 0;
+    int n = 0;
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      if (seeds[i] == s) {
+        sum += returns[i];
+        ++n;
+      }
+    }
+    ASSERT_EQ(n, 4);
+    EXPECT_NEAR(e.at("per_seed").at(s).at("mean").get<double>(), sum / n, 1e-4 * (1 + std::abs(sum / n)));
+  }
+  EXPECT_NE(core::ReadFile(dir / "cql/report.md").find("| paper cql |"), std::string::npos);
+  std::string out;
+  ASSERT_EQ(RunRsdCapturing(rsd + " act --run " + d + "/cql --obs 0.8,0.8,0.1,0.1", dir / "act.log", out), 0);
+  const nlohmann::json act = nlohmann::json::parse(out);
+  ASSERT_EQ(act.at("action").size(), 2U);
+  EXPECT_LE(std::abs(act.at("action").at(0).get<double>()), 0.1);  // PointMass's bounds
+  EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 2 --risk cvar:0.1"), 0);
+  EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 2 --scale 3"), 0);
+  EXPECT_NE(RunRsd(rsd + " train --algo td3 --data " + d + "/pm.h5 --out " + d + "/td3"), 0);
+  EXPECT_NE(RunRsd(rsd + " train --algo cql --data " + d + "/pm.h5 --out " + d + "/bad --set cql.lr=1"), 0);
+  ASSERT_EQ(RunRsd(rsd + " train --algo codac --data " + d + "/pm.h5 --config " RSD_SOURCE_DIR
+                "/configs/baselines/codac_pointmass_cpu.toml --out " + d + "/codac --set codac.hidden=16" + small), 0);
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/codac --env risky-pointmass --episodes 2"), 0);
+  const nlohmann::json c = nlohmann::json::parse(core::ReadFile(dir / "codac/eval/cvar_0.1.json"));
+  EXPECT_NE(c.at("options").dump().find("codac.critic='qr'"), std::string::npos) << c.at("options").dump();
+}
+
 // The MuJoCo path: D4RL-quality collection with a freshly trained behaviour SAC, re-collection
 // from the saved policies without training, O-RAAC relabelling and Minari import, replay from a
 // qpos/qvel start state, and the shipped models found by an installed copy of the binary.

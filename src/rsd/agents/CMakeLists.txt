@@ -6,3 +6,10 @@ rsd_add_library(agents
 target_compile_definitions(rsd_agents PRIVATE RSD_VERSION_STRING="${PROJECT_VERSION}"
                            RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/behavior/ DESTINATION share/rsd/behavior OPTIONAL)
+
+# The offline baselines (CQL, CODAC, …) over one shared toolkit (offline/): transition sampler,
+# networks, quantile losses, the training loop with checkpoints and resume.
+rsd_add_library(baselines
+  SOURCES offline/transition_sampler.cc offline/quantile.cc offline/networks.cc offline/offline_trainer.cc
+          baselines/registry.cc baselines/cql/cql.cc baselines/codac/codac.cc
+  DEPS rsd::agents rsd::core rsd::data rsd::risk rsd::nn rsd_torch nlohmann_json::nlohmann_json)

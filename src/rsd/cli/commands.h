@@ -41,5 +41,6 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
+void RegisterActCommand(CLI::App& app, CommandRegistry& commands);
 
 }  // namespace rsd::cli

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "rsd/agents/offline/offline_trainer.h"
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -36,6 +37,7 @@ struct EvalArgs {
   std::string risks = "cvar:0.1";
   double scale = 0;
   bool scale_given = false;
+  bool risk_given = false;
   int episodes = 100;
   uint64_t eval_seed = 1000;
   int candidates = 0;  // 0: the preset's
@@ -62,6 +64,38 @@ void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
   core::WriteFileAtomic(path, csv);
 }
 
+// eval/<risk>.json, the per-episode CSV and the pictures of one risk setting, for any algorithm.
+void WriteEvalOutputs(const fs::path& run, const EvalArgs& args, core::Config& env_config, const std::string& risk_spec,
+                      const std::vector<int64_t>& seeds, const std::vector<eval::EvalRun>& runs,
+                      const nlohmann::json& out) {
+  const std::string stem = eval::RiskFileStem(risk_spec);
+  core::WriteFileAtomic(run / "eval" / (stem + ".json"), out.dump(2) + "\n");
+  WriteEpisodesCsv(run / "eval" / (stem + "_episodes.csv"), seeds, runs);
+  if (args.env == "risky-pointmass") {
+    envs::PointMassOptions pm = envs::ReadPointMassOptions(env_config);
+    eval::PlotPaths(run / "eval" / (stem + "_paths.png"), runs.front().episodes,
+                    eval::ArenaDrawing{pm.disk_x, pm.disk_y, pm.disk_radius, pm.goal_x, pm.goal_y},
+                    fmt::format("{} (seed {}), {} episodes", risk_spec, seeds.front(), args.episodes));
+  }
+  std::vector<double> returns;
+  for (const auto& r : runs) {
+    for (const auto& e : r.episodes) returns.push_back(e.episode_return);
+  }
+  eval::PlotReturnHistogram(run / "eval" / (stem + "_returns.png"), returns,
+                            fmt::format("episode returns under {} (all seeds)", risk_spec));
+}
+
+std::string TableHeader(size_t seeds, int episodes) {
+  return fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}  ({} seeds × {} episodes)\n", "risk", "scale", "mean",
+                     "median", "CVaR_0.1", "violations", seeds, episodes);
+}
+
+std::string TableRow(const std::string& risk_spec, double scale, const eval::SeedAggregate& agg) {
+  const auto cell = [](const eval::MetricSpread& m) { return fmt::format("{:.2f} ± {:.2f}", m.mean, m.std); };
+  return fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}\n", risk_spec, scale, cell(agg.mean), cell(agg.median),
+                     cell(agg.cvar), cell(agg.violations));
+}
+
 std::vector<std::string> RecordedEnvSettings(const fs::path& run, const std::string& env) {
   if (!fs::exists(run / "dataset.json")) return {};
   const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
@@ -73,20 +107,86 @@ std::vector<std::string> RecordedEnvSettings(const fs::path& run, const std::str
   return settings;
 }
 
-void RunEval(const EvalArgs& args) {
-  nn::ConfigureRuntime(args.threads);
-  const fs::path run(args.run);
-  const std::vector<int64_t> seeds = TrainedSeeds(run);
-  core::Config run_config = fs::exists(run / "config.toml") ? core::Config::FromFile(run / "config.toml") : core::Config();
-  const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
-  // The environment as the training data saw it (the dataset's recorded env.* settings, e.g. the
-  // cheetah's expert penalty threshold), then the user's --set on top.
+// The environment as the training data saw it (the dataset's recorded env.* settings, e.g. the
+// cheetah's expert penalty threshold), then the user's --set on top.
+core::Config EvalEnvConfig(const fs::path& run, const EvalArgs& args) {
   core::Config env_config;
   env_config.Override(RecordedEnvSettings(run, args.env));
   env_config.Override(args.sets);
   if (!args.model_xml.empty()) env_config.Override("env.model_xml=" + args.model_xml);
   envs::MakeEnv(args.env, env_config);
   env_config.CheckAllUsed();
+  return env_config;
+}
+
+// A baseline (CQL, CODAC, …): its risk is fixed at training, so one evaluation per run, labelled
+// with that risk; the same episodes, metrics and files as RS-Diffuser's.
+void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config& run_config) {
+  const fs::path run(args.run);
+  const std::vector<int64_t> seeds = TrainedSeeds(run);
+  core::Config env_config = EvalEnvConfig(run, args);
+  RSD_CHECK(!args.scale_given && args.candidates == 0 && args.steps == 0 && args.execute == 0 && args.kernels.empty() &&
+                args.rank_with.empty(),
+            "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
+            "{} has none", algo);
+  std::vector<std::unique_ptr<agents::offline::OfflineAgent>> agents;
+  for (int64_t seed : seeds) {
+    agents.push_back(agents::offline::LoadOfflineAgent(agents::LatestCheckpoint(SeedDir(run, seed)), run_config));
+  }
+  const std::string risk_spec = agents.front()->risk();
+  RSD_CHECK(!args.risk_given || args.risks == risk_spec,
+            "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it. Omit --risk, or train "
+            "another run with that risk", algo, risk_spec, args.risks);
+  fs::create_directories(run / "eval");
+  eval::RecordCommand(run, CommandLine());
+  std::vector<eval::EvalRun> runs;
+  std::vector<eval::EpisodeMetrics> metrics;
+  nlohmann::json per_seed = nlohmann::json::array();
+  double ms_per_decision = 0;
+  for (size_t s = 0; s < seeds.size(); ++s) {
+    runs.push_back(eval::RunEpisodes(args.env, env_config, *agents[s], args.episodes, args.eval_seed));
+    metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
+    ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
+    nlohmann::json j = eval::ToJson(metrics.back());
+    j["seed"] = seeds[s];
+    j["seconds"] = runs.back().seconds;
+    per_seed.push_back(j);
+    spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, seeds[s],
+                 metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
+  }
+  const eval::SeedAggregate agg = eval::Aggregate(metrics);
+  const nlohmann::json out = {{"env", args.env},
+                              {"algo", algo},
+                              {"risk", risk_spec},
+                              {"scale", 0.0},
+                              {"episodes", args.episodes},
+                              {"eval_seed", args.eval_seed},
+                              {"blas_kernel", nn::BlasKernelName()},
+                              {"inference_kernels", "libtorch"},
+                              {"per_seed", per_seed},
+                              {"aggregate", eval::ToJson(agg)},
+                              {"cost", {{"ms_per_decision", ms_per_decision}}},
+                              // The algorithm's settings, CPU-speed variants included (e.g. codac.critic = qr).
+                              {"options", run_config.Assignments(algo)},
+                              {"train_steps", run_config.GetInt("train.steps", 0)}};
+  WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
+  std::cout << TableHeader(seeds.size(), args.episodes) << TableRow(risk_spec, 0.0, agg);
+  if (!eval::GnuplotAvailable()) std::cout << "(no pictures: gnuplot is not installed)\n";
+  std::cout << "report: " << eval::WriteRunReport(run).string() << "\n";
+}
+
+void RunEval(const EvalArgs& args) {
+  nn::ConfigureRuntime(args.threads);
+  const fs::path run(args.run);
+  core::Config run_config = fs::exists(run / "config.toml") ? core::Config::FromFile(run / "config.toml") : core::Config();
+  const std::string algo = run_config.GetString("train.algo", "rs-diffuser");
+  if (algo != "rs-diffuser") {
+    RunBaselineEval(args, algo, run_config);
+    return;
+  }
+  const std::vector<int64_t> seeds = TrainedSeeds(run);
+  const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
+  core::Config env_config = EvalEnvConfig(run, args);
 
   std::vector<std::string> risks = core::SplitList(args.risks);
   for (const auto& r : risks) {
@@ -116,8 +216,7 @@ void RunEval(const EvalArgs& args) {
 
   fs::create_directories(run / "eval");
   eval::RecordCommand(run, CommandLine());
-  std::string table = fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}  ({} seeds × {} episodes)\n", "risk",
-                                  "scale", "mean", "median", "CVaR_0.1", "violations", seeds.size(), args.episodes);
+  std::string table = TableHeader(seeds.size(), args.episodes);
   for (const std::string& risk_spec : risks) {
     agents::PlanOptions options = preset;
     options.risk = risk_spec;
@@ -155,9 +254,9 @@ void RunEval(const EvalArgs& args) {
                    metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
     }
     const eval::SeedAggregate agg = eval::Aggregate(metrics);
-    const std::string stem = eval::RiskFileStem(risk_spec);
     const nlohmann::json out = {
         {"env", args.env},
+        {"algo", "rs-diffuser"},
         {"risk", risk_spec},
         {"scale", options.sampler.guide_scale},
         {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
@@ -178,23 +277,8 @@ void RunEval(const EvalArgs& args) {
           {"decisions", decisions},
           {"denoiser_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(denoiser_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0},
           {"guide_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(guide_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0}}}};
-    core::WriteFileAtomic(run / "eval" / (stem + ".json"), out.dump(2) + "\n");
-    WriteEpisodesCsv(run / "eval" / (stem + "_episodes.csv"), seeds, runs);
-    if (args.env == "risky-pointmass") {
-      envs::PointMassOptions pm = envs::ReadPointMassOptions(env_config);
-      eval::PlotPaths(run / "eval" / (stem + "_paths.png"), runs.front().episodes,
-                      eval::ArenaDrawing{pm.disk_x, pm.disk_y, pm.disk_radius, pm.goal_x, pm.goal_y},
-                      fmt::format("{} (seed {}), {} episodes", risk_spec, seeds.front(), args.episodes));
-    }
-    std::vector<double> returns;
-    for (const auto& r : runs) {
-      for (const auto& e : r.episodes) returns.push_back(e.episode_return);
-    }
-    eval::PlotReturnHistogram(run / "eval" / (stem + "_returns.png"), returns,
-                              fmt::format("episode returns under {} (all seeds)", risk_spec));
-    const auto cell = [](const eval::MetricSpread& m) { return fmt::format("{:.2f} ± {:.2f}", m.mean, m.std); };
-    table += fmt::format("{:<12} {:>6} {:>16} {:>16} {:>16} {:>14}\n", risk_spec, options.sampler.guide_scale,
-                         cell(agg.mean), cell(agg.median), cell(agg.cvar), cell(agg.violations));
+    WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
+    table += TableRow(risk_spec, options.sampler.guide_scale, agg);
   }
   std::cout << table;
   if (!eval::GnuplotAvailable()) std::cout << "(no pictures: gnuplot is not installed)\n";
@@ -227,6 +311,7 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
                   "rank candidates with another run's critics (same data and horizon; seed S ranks for seed S)");
   commands.Add(cmd, [args, cmd] {
     args->scale_given = cmd->count("--scale") > 0;
+    args->risk_given = cmd->count("--risk") > 0;
     RunEval(*args);
   });
 }

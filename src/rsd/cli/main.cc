@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   rsd::cli::RegisterDataCommands(app, commands);
   rsd::cli::RegisterTrainCommand(app, commands);
   rsd::cli::RegisterPlanCommand(app, commands);
+  rsd::cli::RegisterActCommand(app, commands);
   rsd::cli::RegisterEnvCommands(app, commands);
   rsd::cli::RegisterCollectCommand(app, commands);
   rsd::cli::RegisterEvalCommand(app, commands);

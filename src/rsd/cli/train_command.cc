@@ -3,6 +3,8 @@
 
 #include <iostream>
 
+#include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/offline/offline_trainer.h"
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/cli/commands.h"
@@ -28,6 +30,7 @@ struct TrainArgs {
   std::vector<std::string> sets;
   std::string seeds;
   bool resume = false;
+  std::string algo;  // "" : the config's train.algo (default rs-diffuser)
 };
 
 // What the run was trained on: path, size, behaviour statistics and provenance, for the report.
@@ -43,6 +46,46 @@ void WriteDatasetRecord(const fs::path& path, const std::string& source, const d
                       {"violations", s.violations},
                       {"metadata", s.metadata}};
   core::WriteFileAtomic(path, j.dump(2) + "\n");
+}
+
+// Refuses to overwrite a trained seed unless resuming, and records the run's config, command and data.
+void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
+                   const data::OfflineDataset& dataset) {
+  const fs::path run(args.out);
+  for (int64_t seed : seeds) {
+    const fs::path dir = SeedDir(run, seed);
+    RSD_CHECK(args.resume || !fs::exists(dir / "checkpoints" / "latest"),
+              "{} already holds a trained model; pass --resume to continue it or choose another --out",
+              dir.string());
+  }
+  fs::create_directories(run);
+  config.WriteResolved(run / "config.toml");
+  eval::RecordCommand(run, CommandLine());
+  WriteDatasetRecord(run / "dataset.json", args.data, dataset);
+}
+
+// CQL, CODAC, …: the shared offline trainer, one agent per seed.
+void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Config& config,
+                      const data::OfflineDataset& dataset) {
+  agents::offline::OfflineTrainOptions options = agents::offline::ReadOfflineTrainOptions(config);
+  // Build the agent once so that its options are read (and checked) before any work.
+  agents::baselines::MakeBaseline(algo, agents::offline::DatasetAgentSpec(dataset), config, 0);
+  config.CheckAllUsed();
+  std::vector<int64_t> seeds = {static_cast<int64_t>(options.seed)};
+  if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
+  PrepareRunDir(args, seeds, config, dataset);
+  for (int64_t seed : seeds) {
+    options.seed = static_cast<uint64_t>(seed);
+    const fs::path dir = SeedDir(args.out, seed);
+    const bool resume_this = args.resume && fs::exists(dir / "checkpoints" / "latest");
+    spdlog::info("training {} seed {} → {}{}", algo, seed, dir.string(), resume_this ? " (resuming)" : "");
+    const agents::offline::OfflineTrainSummary s =
+        agents::offline::TrainOffline(dataset, algo, config, options, dir, resume_this);
+    std::string losses;
+    for (const auto& [name, value] : s.last_losses) losses += fmt::format("  {} {:.4g}", name, value);
+    std::cout << fmt::format("seed {}: steps {}→{} in {:.1f}s{}  → {}\n", seed, s.first_step, s.last_step, s.seconds,
+                             losses, dir.string());
+  }
 }
 
 void RunTrain(const TrainArgs& args) {
@@ -68,21 +111,18 @@ void RunTrain(const TrainArgs& args) {
                  args.data);
   }
   config.Override(args.sets);
+  if (!args.algo.empty()) config.Override("train.algo=" + args.algo);
+  const std::string algo = config.GetString("train.algo", "rs-diffuser");
+  if (algo != "rs-diffuser") {
+    RunTrainBaseline(args, algo, config, dataset);
+    return;
+  }
   agents::RsDiffuserOptions options = agents::ReadRsDiffuserOptions(config);
   config.CheckAllUsed();
 
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.train.seed)};
   if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
-  for (int64_t seed : seeds) {
-    const fs::path dir = SeedDir(run, seed);
-    RSD_CHECK(args.resume || !fs::exists(dir / "checkpoints" / "latest"),
-              "{} already holds a trained model; pass --resume to continue it or choose another --out",
-              dir.string());
-  }
-  fs::create_directories(run);
-  config.WriteResolved(saved_config);
-  eval::RecordCommand(run, CommandLine());
-  WriteDatasetRecord(run / "dataset.json", args.data, dataset);
+  PrepareRunDir(args, seeds, config, dataset);
 
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);
@@ -103,13 +143,14 @@ void RunTrain(const TrainArgs& args) {
 
 void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
   auto args = std::make_shared<TrainArgs>();
-  CLI::App* cmd = app.add_subcommand("train", "Train RS-Diffuser (planner, critic, inverse dynamics)");
+  CLI::App* cmd = app.add_subcommand("train", "Train RS-Diffuser (planner, critic, inverse dynamics) or a baseline (--algo)");
   cmd->add_option("--data", args->data, "dataset: D4RL-layout .h5 or Minari folder")->required();
   cmd->add_option("--config", args->config, "TOML preset (configs/*.toml)");
   cmd->add_option("--out", args->out, "run directory, e.g. runs/pointmass")->required();
   cmd->add_option("--set", args->sets, "override a config value: section.key=value (repeatable)");
   cmd->add_option("--seeds", args->seeds, "train one model per seed, e.g. 0,1,2,3,4 (default: train.seed)");
   cmd->add_flag("--resume", args->resume, "continue from each seed's checkpoints/latest");
+  cmd->add_option("--algo", args->algo, "rs-diffuser (default), cql or codac (sets train.algo)");
   commands.Add(cmd, [args] { RunTrain(*args); });
 }
 

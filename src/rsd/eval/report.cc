@@ -13,11 +13,43 @@ namespace fs = std::filesystem;
 namespace rsd::eval {
 namespace {
 
-// The paper's RS-Diffuser row for a task (Tables 1-2; BENCHMARKS.md), empty when it has none.
-// Locomotion tables give CVaR_0.1 and mean only, per data quality.
 // Navigation tasks end at a goal; the locomotion robots' only termination is a fall.
 bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
 
+// The paper's row for a baseline (Tables 1-2 as BASELINES.md §2.4, §6.4 transcribe them); the
+// navigation violations there are totals over the 100 test episodes (BASELINES.md §0, finding 3).
+std::string BaselinePaperRow(const std::string& algo, const std::string& env, const std::string& quality) {
+  struct Row {
+    const char *algo, *env, *quality, *cells;
+  };
+  static const Row rows[] = {
+      {"cql", "risky-pointmass", "", "−7.5 ± 2.0 | −4.4 ± 1.6 | −43.4 ± 2.8 | 93.4 ± 10.5 per 100 episodes"},
+      {"cql", "risky-ant", "", "−967.8 ± 78.2 | −858.5 ± 87.2 | −1887.3 ± 122.4 | 1854.3 ± 130.2 per 100 episodes"},
+      {"codac", "risky-pointmass", "", "−6.1 ± 1.8 | −4.9 ± 1.2 | −14.7 ± 2.4 | 0 ± 0 per 100 episodes"},
+      {"codac", "risky-ant", "", "−456.3 ± 53.2 | −433.4 ± 47.2 | −686.6 ± 87.2 | 347.8 ± 42.1 per 100 episodes"},
+      {"cql", "risky-halfcheetah", "medium", "33 ± 36 | | −15 ± 17 |"},
+      {"cql", "risky-halfcheetah", "expert", "−75 ± 23 | | −207 ± 47 |"},
+      {"cql", "risky-walker2d", "medium", "1524 ± 99 | | 1244 ± 128 |"},
+      {"cql", "risky-walker2d", "expert", "2018 ± 65 | | 1301 ± 78 |"},
+      {"cql", "risky-hopper", "medium", "1524 ± 20 | | 1344 ± 40 |"},
+      {"cql", "risky-hopper", "expert", "1402 ± 30 | | 1289 ± 30 |"},
+      {"codac", "risky-halfcheetah", "medium", "338 ± 25 | | −41 ± 17 |"},
+      {"codac", "risky-halfcheetah", "expert", "1255 ± 101 | | 687 ± 152 |"},
+      {"codac", "risky-walker2d", "medium", "1537 ± 78 | | 1159 ± 57 |"},
+      {"codac", "risky-walker2d", "expert", "2102 ± 102 | | 1298 ± 98 |"},
+      {"codac", "risky-hopper", "medium", "1014 ± 16 | | 976 ± 30 |"},
+      {"codac", "risky-hopper", "expert", "1398 ± 29 | | 990 ± 19 |"}};
+  for (const Row& r : rows) {
+    if (algo == r.algo && env == r.env && (*r.quality == '\0' || quality == r.quality)) {
+      return fmt::format("| paper {}{} | | {} | | | | |\n", algo, *r.quality ? fmt::format(" ({}, D4RL data)", quality) : "",
+                         r.cells);
+    }
+  }
+  return "";
+}
+
+// The paper's RS-Diffuser row for a task (Tables 1-2; BENCHMARKS.md), empty when it has none.
+// Locomotion tables give CVaR_0.1 and mean only, per data quality.
 std::string PaperRow(const std::string& env, const std::string& quality) {
   if (env == "risky-pointmass") return "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
   if (env == "risky-ant") return "| paper RS-Diffuser | | −365.1 | −371.5 | −574.3 | 269.0 | | | |\n";
@@ -51,6 +83,8 @@ std::string Cell(const nlohmann::json& spread, int digits) {
 // How the plans were made: sampler and steps, candidates and the critic that ranked them, actions
 // run per plan. Evaluations written before a key existed leave it out.
 std::string InferenceCell(const nlohmann::json& e) {
+  const std::string algo = e.value("algo", std::string("rs-diffuser"));
+  if (algo != "rs-diffuser") return algo + ", deterministic actor";
   std::string cell;
   if (e.contains("sampler")) {
     cell = fmt::format("{} {} steps", e.at("sampler").value("kind", std::string()), e.at("sampler").value("steps", 0));
@@ -85,7 +119,7 @@ std::string RiskFileStem(const std::string& risk) {
 }
 
 fs::path WriteRunReport(const fs::path& run) {
-  std::string md = fmt::format("# RS-Diffuser run `{}`\n\n", run.filename().string());
+  std::string md = fmt::format("# Run `{}`\n\n", run.filename().string());
 
   // The evaluations, in the order of the paper's Table 3 sweep where possible.
   std::vector<nlohmann::json> evals;
@@ -129,7 +163,9 @@ fs::path WriteRunReport(const fs::path& run) {
       const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
       quality = d.value("metadata", nlohmann::json::object()).value("quality", "");
     }
-    md += PaperRow(first.at("env").get<std::string>(), quality);
+    const std::string algo = first.value("algo", std::string("rs-diffuser"));
+    md += algo == "rs-diffuser" ? PaperRow(first.at("env").get<std::string>(), quality)
+                                : BaselinePaperRow(algo, first.at("env").get<std::string>(), quality);
     md += "\nViolations: steps per episode inside the risky region. Penalties: random penalties fired per episode.\n";
     md += "CVaR_0.1: mean of the lowest 10 % of episode returns (at least one episode).\n\n";
     md += "## Pictures\n\n";

@@ -1,0 +1,201 @@
+#include "rsd/agents/baselines/cql/cql.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+#include "rsd/agents/offline/networks.h"
+#include "rsd/core/error.h"
+
+namespace rsd::agents::baselines {
+namespace {
+
+using offline::LossLog;
+using offline::TransitionBatch;
+
+class Cql : public offline::OfflineAgent {
+ public:
+  Cql(const offline::AgentSpec& spec, const CqlOptions& o, uint64_t seed)
+      : OfflineAgent(spec), o_(o), generator_(at::detail::createCPUGenerator(seed)) {
+    torch::manual_seed(seed);  // network initialisation
+    offline::TanhGaussianOptions a{spec.obs_dim, spec.act_dim, o.hidden, o.actor_layers};
+    a.log_std_offset = o.log_std_offset;
+    a.orthogonal_init = o.orthogonal_init;
+    actor_ = offline::TanhGaussianActor(a);
+    offline::QNetworkOptions q{spec.obs_dim, spec.act_dim, o.hidden, o.critic_layers, "relu", o.orthogonal_init};
+    for (int k = 0; k < 2; ++k) {
+      q_[k] = offline::QNetwork(q);
+      q_target_[k] = offline::QNetwork(q);
+      offline::HardCopy(*q_target_[k], *q_[k]);
+    }
+    log_alpha_ = torch::full({1}, std::log(o.alpha_init), torch::requires_grad());
+    log_alpha_prime_ = torch::zeros({1}, torch::requires_grad());
+    target_entropy_ = std::isnan(o.target_entropy) ? -static_cast<double>(spec.act_dim) : o.target_entropy;
+    actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr));
+    std::vector<at::Tensor> critic_params = q_[0]->parameters();
+    for (const at::Tensor& p : q_[1]->parameters()) critic_params.push_back(p);
+    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_params, torch::optim::AdamOptions(o.critic_lr));
+    alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_},
+                                                      torch::optim::AdamOptions(o.actor_lr));
+    alpha_prime_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_prime_},
+                                                            torch::optim::AdamOptions(o.critic_lr));
+    scalars_ = std::make_shared<torch::nn::Module>();
+    scalars_->register_parameter("log_alpha", log_alpha_);
+    scalars_->register_parameter("log_alpha_prime", log_alpha_prime_);
+  }
+
+  LossLog Update(const TransitionBatch& b) override {
+    const at::Tensor alpha = log_alpha_.exp().detach();
+    // Actor and temperature, from the critics before this step's update (CORL's order).
+    const auto [a_new, log_pi] = actor_->Sample(b.obs, generator_);
+    at::Tensor actor_loss;
+    if (steps_ < o_.bc_steps) {
+      actor_loss = (alpha * log_pi - actor_->LogProb(b.obs, b.actions)).mean();
+    } else {
+      const at::Tensor q_new = torch::min(q_[0]->forward(b.obs, a_new), q_[1]->forward(b.obs, a_new));
+      actor_loss = (alpha * log_pi - q_new).mean();
+    }
+    const at::Tensor alpha_loss = -(log_alpha_ * (log_pi.detach() + target_entropy_)).mean();
+
+    // TD target.
+    at::Tensor target;
+    {
+      torch::NoGradGuard no_grad;
+      const auto [a_next, log_pi_next] = actor_->Sample(b.next_obs, generator_);
+      at::Tensor q_next = torch::min(q_target_[0]->forward(b.next_obs, a_next), q_target_[1]->forward(b.next_obs, a_next));
+      if (o_.backup_entropy) q_next = q_next - alpha * log_pi_next;
+      target = b.rewards + o_.gamma * b.not_done * q_next;  // [B, 1]
+    }
+    // Conservative penalty: n actions of each kind per state, evaluated at s, importance-weighted.
+    const int64_t batch = b.obs.size(0), n = o_.n_actions, act = spec().act_dim;
+    const at::Tensor s_rep = b.obs.repeat_interleave(n, 0);  // [B·n, D]
+    at::Tensor a_unif, a_pi, log_pi_pi, a_pin, log_pi_pin;
+    {
+      torch::NoGradGuard no_grad;  // sampled actions and their densities carry no gradient (CORL)
+      a_unif = torch::rand({batch * n, act}, generator_, torch::kFloat32) * 2.0 - 1.0;
+      std::tie(a_pi, log_pi_pi) = actor_->SampleMany(b.obs, n, generator_);
+      std::tie(a_pin, log_pi_pin) = actor_->SampleMany(b.next_obs, n, generator_);
+    }
+    const double log_uniform = static_cast<double>(act) * std::log(0.5);
+    at::Tensor td = torch::zeros({});
+    at::Tensor penalties[2], gaps[2], q_data[2];
+    for (int k = 0; k < 2; ++k) {
+      q_data[k] = q_[k]->forward(b.obs, b.actions);
+      td = td + torch::mse_loss(q_data[k], target);
+      const at::Tensor cat = torch::cat({q_[k]->forward(s_rep, a_unif) - log_uniform,
+                                         q_[k]->forward(s_rep, a_pi) - log_pi_pi,
+                                         q_[k]->forward(s_rep, a_pin) - log_pi_pin}, 1);  // [B·n, 3]
+      const at::Tensor per_state = cat.view({batch, n, 3}).reshape({batch, 3 * n}) / o_.temperature;
+      const at::Tensor lse = o_.temperature * torch::logsumexp(per_state, 1, true);  // [B, 1]
+      gaps[k] = (lse - q_data[k]).mean();
+    }
+    at::Tensor alpha_prime_loss = torch::zeros({});
+    at::Tensor alpha_prime = torch::zeros({});
+    for (int k = 0; k < 2; ++k) {
+      if (o_.lagrange_gap >= 0.0) {
+        alpha_prime = log_alpha_prime_.exp().clamp(0.0, 1e6);
+        penalties[k] = alpha_prime.detach() * (o_.alpha_cql * gaps[k] - o_.lagrange_gap);
+        alpha_prime_loss = alpha_prime_loss - 0.5 * alpha_prime * (o_.alpha_cql * gaps[k].detach() - o_.lagrange_gap);
+      } else {
+        penalties[k] = o_.alpha_cql * gaps[k];
+      }
+    }
+    const at::Tensor critic_loss = td + penalties[0] + penalties[1];
+
+    if (o_.auto_alpha) {
+      alpha_opt_->zero_grad();
+      alpha_loss.backward();
+      alpha_opt_->step();
+    }
+    actor_opt_->zero_grad();
+    actor_loss.backward();
+    actor_opt_->step();
+    critic_opt_->zero_grad();  // drops what the actor loss left on the critics
+    critic_loss.backward();
+    critic_opt_->step();
+    if (o_.lagrange_gap >= 0.0) {
+      alpha_prime_opt_->zero_grad();
+      alpha_prime_loss.backward();
+      alpha_prime_opt_->step();
+    }
+    for (int k = 0; k < 2; ++k) offline::PolyakUpdate(*q_target_[k], *q_[k], o_.tau);
+    ++steps_;
+    return {{"critic_td", td.item<double>()},
+            {"cql_gap", 0.5 * (gaps[0].item<double>() + gaps[1].item<double>())},
+            {"actor", actor_loss.item<double>()},
+            {"alpha", alpha.item<double>()},
+            {"alpha_prime", o_.lagrange_gap >= 0.0 ? alpha_prime.item<double>() : o_.alpha_cql},
+            {"q_data", q_data[0].mean().item<double>()}};
+  }
+
+  std::vector<std::pair<std::string, torch::nn::Module*>> Modules() override {
+    return {{"actor", actor_.get()}, {"q1", q_[0].get()}, {"q2", q_[1].get()},
+            {"q1_target", q_target_[0].get()}, {"q2_target", q_target_[1].get()}, {"scalars", scalars_.get()}};
+  }
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers() override {
+    return {{"actor", actor_opt_.get()}, {"critic", critic_opt_.get()}, {"alpha", alpha_opt_.get()},
+            {"alpha_prime", alpha_prime_opt_.get()}};
+  }
+  at::Generator& generator() override { return generator_; }
+  std::string risk() const override { return "mean"; }
+
+  // The greedy critic value of unit actions (tests: Q outside the data's support).
+  at::Tensor Q(const at::Tensor& obs, const at::Tensor& unit_actions) {
+    torch::NoGradGuard no_grad;
+    return torch::min(q_[0]->forward(obs, unit_actions), q_[1]->forward(obs, unit_actions));
+  }
+
+ protected:
+  at::Tensor ActUnit(const at::Tensor& obs) override { return actor_->Mode(obs); }
+
+ private:
+  CqlOptions o_;
+  at::Generator generator_;
+  offline::TanhGaussianActor actor_{nullptr};
+  offline::QNetwork q_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
+  offline::QNetwork q_target_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
+  at::Tensor log_alpha_, log_alpha_prime_;
+  std::shared_ptr<torch::nn::Module> scalars_;
+  double target_entropy_ = 0;
+  int64_t steps_ = 0;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_, alpha_prime_opt_;
+};
+
+}  // namespace
+
+CqlOptions ReadCqlOptions(core::Config& c) {
+  CqlOptions o;
+  o.preset = c.GetString("cql.preset", o.preset);
+  RSD_CHECK(o.preset == "codac_repo" || o.preset == "corl", "cql.preset '{}' is unknown; use codac_repo or corl",
+            o.preset);
+  o.hidden = c.GetInt("cql.hidden", o.hidden);
+  o.actor_layers = static_cast<int>(c.GetInt("cql.actor_layers", o.actor_layers));
+  o.critic_layers = static_cast<int>(c.GetInt("cql.critic_layers", o.critic_layers));
+  o.orthogonal_init = c.GetBool("cql.orthogonal_init", o.orthogonal_init);
+  o.log_std_offset = c.GetDouble("cql.log_std_offset", o.log_std_offset);
+  o.actor_lr = c.GetDouble("cql.actor_lr", o.actor_lr);
+  o.critic_lr = c.GetDouble("cql.critic_lr", o.critic_lr);
+  o.gamma = c.GetDouble("cql.gamma", o.gamma);
+  o.tau = c.GetDouble("cql.tau", o.tau);
+  o.n_actions = static_cast<int>(c.GetInt("cql.n_actions", o.n_actions));
+  o.temperature = c.GetDouble("cql.temperature", o.temperature);
+  o.alpha_cql = c.GetDouble("cql.alpha_cql", o.alpha_cql);
+  o.lagrange_gap = c.GetDouble("cql.lagrange_gap", o.lagrange_gap);
+  o.backup_entropy = c.GetBool("cql.backup_entropy", o.backup_entropy);
+  o.auto_alpha = c.GetBool("cql.auto_alpha", o.auto_alpha);
+  o.alpha_init = c.GetDouble("cql.alpha_init", o.alpha_init);
+  o.target_entropy = c.GetDouble("cql.target_entropy", o.target_entropy);
+  o.bc_steps = c.GetInt("cql.bc_steps", o.bc_steps);
+  RSD_CHECK(o.n_actions >= 1, "cql.n_actions must be at least 1, got {}", o.n_actions);
+  RSD_CHECK(o.temperature > 0, "cql.temperature must be positive, got {}", o.temperature);
+  RSD_CHECK(o.alpha_init > 0, "cql.alpha_init must be positive, got {}", o.alpha_init);
+  RSD_CHECK(o.actor_lr > 0 && o.critic_lr > 0, "cql learning rates must be positive");
+  return o;
+}
+
+std::unique_ptr<offline::OfflineAgent> MakeCql(const offline::AgentSpec& spec, const CqlOptions& options,
+                                               uint64_t seed) {
+  return std::make_unique<Cql>(spec, options, seed);
+}
+
+}  // namespace rsd::agents::baselines

@@ -1,0 +1,174 @@
+// The offline baselines on tasks whose right answer is known (BASELINES.md §11): the transition
+// sampler's episode rules, a one-step risky bandit that separates risk-neutral from risk-averse
+// methods, CQL's conservatism on actions the data never shows, and the trainer's determinism
+// and bit-exact resume.
+#include <torch/torch.h>
+
+#include <nlohmann/json.hpp>
+
+#include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/offline/offline_trainer.h"
+#include "rsd/agents/offline/transition_sampler.h"
+#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/rng.h"
+#include "bandit.h"
+#include "temp_dir.h"
+#include "test_util.h"
+
+namespace rsd::agents::offline {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(TransitionSampler, PairsStayInsideEpisodesAndOnlyTerminalsEndTheValue) {
+  data::OfflineDataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  d.observations = {0, 1, 2, 10, 11, 20, 21};  // episodes: [0,1,2] timeout, [10,11] terminal, [20,21] cut
+  d.actions = {-0.1F, 0.0F, 0.1F, 0.05F, -0.05F, 0.0F, 0.1F};
+  d.rewards = {1, 2, 3, 4, 5, 6, 7};
+  d.terminals = {0, 0, 0, 0, 1, 0, 0};
+  d.timeouts = {0, 0, 1, 0, 0, 0, 0};
+  TransitionSampler s(d, -0.1, 0.1);
+  // Without next_observations: a timeout's and a cut episode's last rows have no successor (dropped),
+  // a terminal's is kept (its s' is masked): rows 0, 1, 3, 4, 5.
+  ASSERT_EQ(s.size(), 5);
+  const TransitionBatch b = s.Gather({0, 1, 2, 3, 4});
+  EXPECT_TRUE(torch::equal(b.obs.squeeze(1), torch::tensor({0.0F, 1.0F, 10.0F, 11.0F, 20.0F})));
+  EXPECT_TRUE(torch::equal(b.next_obs.squeeze(1).slice(0, 0, 3), torch::tensor({1.0F, 2.0F, 11.0F})));
+  EXPECT_EQ(b.next_obs[4].item<float>(), 21.0F);
+  EXPECT_TRUE(torch::equal(b.not_done.squeeze(1), torch::tensor({1.0F, 1.0F, 1.0F, 0.0F, 1.0F})));
+  // Actions normalised from [−0.1, 0.1] to [−1, 1].
+  EXPECT_TRUE(torch::allclose(b.actions.squeeze(1), torch::tensor({-1.0F, 0.0F, 0.5F, -0.5F, 0.0F})));
+  // With next_observations every row is a transition, and a timeout keeps d = 0.
+  d.next_observations = {1, 2, 3, 11, 12, 21, 22};
+  TransitionSampler with_next(d, -0.1, 0.1);
+  ASSERT_EQ(with_next.size(), 7);
+  EXPECT_EQ(with_next.Gather({2}).not_done.item<float>(), 1.0F);
+  EXPECT_EQ(with_next.Gather({2}).next_obs.item<float>(), 3.0F);
+}
+
+// The risk-neutral CQL takes the risky arm (mean 1.7 > 1) in each of 3 training seeds, 400 steps.
+// The state is constant and the actor deterministic at evaluation, so one action per seed is the
+// policy. Measured: +0.090, +0.060, +0.078 (the conservative penalty keeps it near the data's
+// dense centre, as it should).
+TEST(Baselines, CqlTakesTheRiskyArmOfTheBandit) {
+  testing::TempDir dir;
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    SCOPED_TRACE(seed);
+    EXPECT_GT(BanditAction("cql", BanditConfig("cql", 400), seed, dir / ("cql" + std::to_string(seed))), 0.0);
+  }
+}
+
+// Out-of-data actions: the data holds a ∈ [−1, −0.5] only, r = −|a + 0.75| (one step). Plain TD
+// would extrapolate Q freely to a > 0; CQL's penalty must keep Q there below the data's values
+// and the greedy action inside the support (a ≤ −0.4).
+TEST(Baselines, CqlKeepsOutOfDataActionsBelowTheData) {
+  core::Rng rng(3);
+  data::OfflineDataset d;
+  d.obs_dim = 1;
+  d.act_dim = 1;
+  for (int i = 0; i < 4000; ++i) {
+    const double a = rng.Uniform(-1.0, -0.5);
+    d.observations.push_back(0.0F);
+    d.next_observations.push_back(0.0F);
+    d.actions.push_back(static_cast<float>(a));
+    d.rewards.push_back(static_cast<float>(-std::abs(a + 0.75)));
+    d.terminals.push_back(1);
+    d.timeouts.push_back(0);
+  }
+  d.metadata["act_low"] = "-1";
+  d.metadata["act_high"] = "1";
+  testing::TempDir dir;
+  core::Config c = BanditConfig("cql", 400);
+  c.Override({"cql.alpha_cql=10", "cql.lagrange_gap=10"});  // the presets' penalty
+  TrainOffline(d, "cql", c, ReadOfflineTrainOptions(c), dir / "run", false);
+  std::unique_ptr<OfflineAgent> agent = LoadOfflineAgent(LatestCheckpoint(dir / "run"), c);
+  EXPECT_LE(agent->Act(torch::zeros({1, 1})).item<double>(), -0.4);
+}
+
+// Same seed → identical files; a run killed between checkpoints and resumed → the same weights,
+// optimizer behaviour and every log row (the partial log window travels in the checkpoint).
+TEST(Baselines, DeterministicAndResumeIsBitExact) {
+  const data::OfflineDataset d = RiskyBandit(2, 500);
+  for (const std::string algo : {"cql", "codac"}) {
+    SCOPED_TRACE(algo);
+    testing::TempDir dir;
+    core::Config c = BanditConfig(algo, 10);
+    c.Override({"train.log_every=3", "train.checkpoint_every=4"});
+    const OfflineTrainOptions o = ReadOfflineTrainOptions(c);
+    TrainOffline(d, algo, c, o, dir / "a", false);
+    TrainOffline(d, algo, c, o, dir / "b", false);
+    const auto read = [&](const char* run, const char* file) { return core::ReadFile(LatestCheckpoint(dir / run) / file); };
+    EXPECT_TRUE(read("a", "agent.pt") == read("b", "agent.pt")) << "same seed, different weights";
+    fs::copy(dir / "a", dir / "killed", fs::copy_options::recursive);
+    fs::remove_all(dir / "killed" / "checkpoints" / "00000008");
+    fs::remove_all(dir / "killed" / "checkpoints" / "00000010");
+    core::WriteFileAtomic(dir / "killed" / "checkpoints" / "latest", "00000004\n");
+    const OfflineTrainSummary s = TrainOffline(d, algo, c, o, dir / "killed", true);
+    EXPECT_EQ(s.first_step, 4);
+    EXPECT_TRUE(read("a", "agent.pt") == read("killed", "agent.pt")) << "resumed weights differ";
+    const auto log_without_timing = [&](const char* run) {
+      std::string log = core::ReadFile(dir / run / "train_log.csv"), out;
+      std::istringstream in(log);
+      for (std::string line; std::getline(in, line);) out += line.substr(0, line.rfind(',')) + "\n";
+      return out;
+    };
+    EXPECT_EQ(log_without_timing("a"), log_without_timing("killed"));
+    // Optimizer state: two more steps from each give the same weights.
+    c.Override("train.steps=12");
+    TrainOffline(d, algo, c, ReadOfflineTrainOptions(c), dir / "a", true);
+    TrainOffline(d, algo, c, ReadOfflineTrainOptions(c), dir / "killed", true);
+    EXPECT_TRUE(read("a", "agent.pt") == read("killed", "agent.pt")) << "optimizer state differs after resume";
+  }
+}
+
+TEST(Baselines, BadNamesAndOptionsAreErrors) {
+  core::Config c;
+  const AgentSpec spec{1, 1, -1.0, 1.0};
+  RSD_EXPECT_ERROR(baselines::MakeBaseline("td3", spec, c, 0), "unknown");
+  c.Override("codac.risk=upper:0.1");
+  RSD_EXPECT_ERROR(baselines::MakeBaseline("codac", spec, c, 0), "CODAC supports");
+  core::Config q;
+  q.Override("cql.preset=mine");
+  RSD_EXPECT_ERROR(baselines::MakeBaseline("cql", spec, q, 0), "cql.preset");
+  data::OfflineDataset d = RiskyBandit(1, 10);
+  d.metadata.clear();
+  testing::TempDir dir;
+  core::Config t = BanditConfig("cql", 2);
+  RSD_EXPECT_ERROR(TrainOffline(d, "cql", t, ReadOfflineTrainOptions(t), dir / "r", false), "action bounds");
+}
+
+}  // namespace
+}  // namespace rsd::agents::offline
+
+namespace rsd::agents::offline {
+namespace {
+
+// Every baseline preset in configs/baselines/ resolves for every data quality: its keys are all
+// read, its agent builds, and its budget follows the CPU protocol (BASELINES.md §9: 10k steps on
+// PointMass, 50k on the MuJoCo tasks).
+TEST(Baselines, EveryPresetIsValidForEveryQuality) {
+  const std::filesystem::path dir = std::filesystem::path(RSD_SOURCE_DIR) / "configs" / "baselines";
+  int presets = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".toml") continue;
+    ++presets;
+    for (const char* quality : {"medium", "expert", "mixed", ""}) {
+      SCOPED_TRACE(entry.path().filename().string() + " with " + (*quality ? quality : "no") + " quality");
+      core::Config config = core::Config::FromFile(entry.path());
+      config.ApplyVariant("quality", quality);
+      const std::string algo = config.GetString("train.algo", "");
+      const OfflineTrainOptions o = ReadOfflineTrainOptions(config);
+      baselines::MakeBaseline(algo, AgentSpec{4, 2, -0.1, 0.1}, config, 0);
+      EXPECT_NO_THROW(config.CheckAllUsed());
+      const bool pointmass = entry.path().filename().string().find("pointmass") != std::string::npos;
+      EXPECT_EQ(o.steps, pointmass ? 10000 : 50000);
+    }
+  }
+  EXPECT_EQ(presets, 10);  // CQL and CODAC × PointMass, Ant, hopper, halfcheetah, walker2d
+}
+
+}  // namespace
+}  // namespace rsd::agents::offline
