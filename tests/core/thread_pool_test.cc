@@ -40,9 +40,9 @@ TEST(ThreadPool, RethrowsAnIterationsException) {
   EXPECT_THROW(pool.ParallelFor(10, [](int i) {
     if (i == 7) throw std::runtime_error("boom");
   }), std::runtime_error);
-  int count = 0;
-  pool.ParallelFor(4, [&](int) { ++count; });  // still usable; count races only if blocks overlap
-  EXPECT_EQ(count, 4);
+  std::atomic<int> count{0};  // iterations run on two threads at once: a plain int would be a data race
+  pool.ParallelFor(4, [&](int) { ++count; });  // the pool is still usable after the exception
+  EXPECT_EQ(count.load(), 4);
 }
 
 }  // namespace
