@@ -55,9 +55,12 @@ TEST(Relabel, PenaltyRateIsTheConfiguredProbability) {
   for (float p : d.infos.at("penalized")) fired += p;
   const double n = 5000, p = 0.1, sd = std::sqrt(n * p * (1 - p));
   EXPECT_NEAR(fired, n * p, 4 * sd);
-  // Same seed, same draws; another seed, other draws.
+  // Same seed, same draws; another seed, other draws (two independent 5,000-row Bernoulli(0.1)
+  // sequences agree everywhere with probability 0.82^5000, i.e. never).
   core::Config again;
   EXPECT_EQ(RelabelOraac(HopperRows(pitches), "hopper", again, 7).infos.at("penalized"), d.infos.at("penalized"));
+  core::Config other;
+  EXPECT_NE(RelabelOraac(HopperRows(pitches), "hopper", other, 8).infos.at("penalized"), d.infos.at("penalized"));
 }
 
 TEST(Relabel, WrongShapeNamesBothShapes) {
