@@ -43,6 +43,7 @@ class TanhGaussianActorImpl : public torch::nn::Module {
   at::Tensor Mode(const at::Tensor& obs);
   // log π(a|s) of given unit actions (for behaviour-cloning warm-up), [B, 1].
   at::Tensor LogProb(const at::Tensor& obs, const at::Tensor& actions);
+  int64_t act_dim() const { return options_.act_dim; }
 
  private:
   std::pair<at::Tensor, at::Tensor> MeanLogStd(const at::Tensor& obs);

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sstream>
 
 #include "rsd/agents/baselines/registry.h"
 #include "rsd/agents/rs_diffuser/model_file.h"
@@ -31,27 +30,14 @@ struct LogWindow {
 
 void SaveModules(const fs::path& path, OfflineAgent& agent) {
   torch::serialize::OutputArchive archive;
-  for (const auto& [name, module] : agent.Modules()) {
-    torch::serialize::OutputArchive sub;
-    module->save(sub);
-    archive.write(name, sub);
-  }
+  for (const auto& [name, module] : agent.Modules()) SaveModule(archive, name, *module);
   archive.save_to(path.string());
 }
 
 void LoadModules(const fs::path& path, OfflineAgent& agent) {
   torch::serialize::InputArchive archive;
   LoadArchive(archive, path);
-  for (const auto& [name, module] : agent.Modules()) {
-    try {
-      torch::serialize::InputArchive sub;
-      archive.read(name, sub);
-      module->load(sub);
-    } catch (const c10::Error& e) {
-      RSD_FAIL("{}: no usable '{}' network ({}); was it written by another algorithm or version?", path.string(),
-               name, e.what_without_backtrace());
-    }
-  }
+  for (const auto& [name, module] : agent.Modules()) LoadModule(archive, name, *module, path);
 }
 
 void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAgent& agent, int64_t step,
@@ -116,20 +102,6 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
     RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
   }
   return step;
-}
-
-// Keeps the header and the rows up to `step`; a resumed run rewrites what came after its checkpoint.
-void TruncateLog(const fs::path& path, int64_t step, const std::string& header) {
-  std::string kept = header + "\n";
-  if (fs::exists(path)) {
-    std::istringstream in(core::ReadFile(path));
-    std::string line;
-    std::getline(in, line);
-    while (std::getline(in, line)) {
-      if (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
-    }
-  }
-  core::WriteFileAtomic(path, kept);
 }
 
 }  // namespace

@@ -66,25 +66,6 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& j) {
   return o;
 }
 
-void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key,
-                const torch::nn::Module& module) {
-  torch::serialize::OutputArchive sub;
-  module.save(sub);
-  archive.write(key, sub);
-}
-
-void LoadModule(torch::serialize::InputArchive& archive, const std::string& key,
-                torch::nn::Module& module, const std::filesystem::path& path) {
-  torch::serialize::InputArchive sub;
-  try {
-    archive.read(key, sub);
-    module.load(sub);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("model file {}: '{}' does not match this model's architecture or is damaged ({})",
-             path.string(), key, e.what_without_backtrace());
-  }
-}
-
 }  // namespace
 
 void CheckFileSize(const std::filesystem::path& dir, const std::string& name, uintmax_t expected) {
@@ -103,6 +84,25 @@ void LoadArchive(torch::serialize::InputArchive& archive, const std::filesystem:
   } catch (const c10::Error& e) {
     RSD_FAIL("{} is not a readable LibTorch archive (corrupt or truncated?): {}", path.string(),
              e.what_without_backtrace());
+  }
+}
+
+void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key,
+                const torch::nn::Module& module) {
+  torch::serialize::OutputArchive sub;
+  module.save(sub);
+  archive.write(key, sub);
+}
+
+void LoadModule(torch::serialize::InputArchive& archive, const std::string& key,
+                torch::nn::Module& module, const std::filesystem::path& path) {
+  torch::serialize::InputArchive sub;
+  try {
+    archive.read(key, sub);
+    module.load(sub);
+  } catch (const c10::Error& e) {
+    RSD_FAIL("model file {}: '{}' does not match this model's architecture or is damaged ({})",
+             path.string(), key, e.what_without_backtrace());
   }
 }
 

@@ -6,7 +6,9 @@
 //   rsd::agents::RsDiffuser again = rsd::agents::ReadModelFile(dir);
 #pragma once
 
+#include <torch/nn/module.h>
 #include <torch/serialize/input-archive.h>
+#include <torch/serialize/output-archive.h>
 
 #include <cstdint>
 #include <filesystem>
@@ -24,5 +26,11 @@ void CheckFileSize(const std::filesystem::path& dir, const std::string& name, ui
 
 // Wraps a LibTorch load so a corrupt archive becomes an rsd::Error naming the file.
 void LoadArchive(torch::serialize::InputArchive& archive, const std::filesystem::path& path);
+
+// One module as a named sub-archive, and back; a missing or mismatched one is an rsd::Error
+// naming `path` and the key.
+void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key, const torch::nn::Module& module);
+void LoadModule(torch::serialize::InputArchive& archive, const std::string& key, torch::nn::Module& module,
+                const std::filesystem::path& path);
 
 }  // namespace rsd::agents

@@ -121,19 +121,6 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
   }
 }
 
-// Keeps the log rows up to `step` (a resumed run rewrites what came after its checkpoint).
-void TruncateLog(const fs::path& path, int64_t step, const char* header) {
-  std::string kept = std::string(header) + "\n";
-  if (fs::exists(path)) {
-    std::istringstream in(core::ReadFile(path));
-    std::string line;
-    std::getline(in, line);  // header
-    while (std::getline(in, line)) {
-      if (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
-    }
-  }
-  core::WriteFileAtomic(path, kept);
-}
 
 // Returns the critic's [−1, 1] scale is fitted to when penalties are redrawn: the stored ones, the
 // penalty-free ones (the highest any draw reaches) and four draws per row, so the scale covers
@@ -157,6 +144,19 @@ void CheckFinite(double value, const char* name, int64_t step) {
 }
 
 }  // namespace
+
+void TruncateLog(const fs::path& path, int64_t step, const std::string& header) {
+  std::string kept = header + "\n";
+  if (fs::exists(path)) {
+    std::istringstream in(core::ReadFile(path));
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      if (!line.empty() && std::stoll(line.substr(0, line.find(','))) <= step) kept += line + "\n";
+    }
+  }
+  core::WriteFileAtomic(path, kept);
+}
 
 fs::path LatestCheckpoint(const fs::path& run_dir) {
   const fs::path latest = run_dir / "checkpoints" / "latest";

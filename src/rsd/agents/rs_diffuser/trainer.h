@@ -29,6 +29,10 @@ struct TrainSummary {
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
                              const std::filesystem::path& run_dir, bool resume);
 
+// Rewrites a train_log.csv with `header` and only its rows up to `step` (a resumed run rewrites
+// what came after its checkpoint); a missing file becomes the header alone. Shared by every trainer.
+void TruncateLog(const std::filesystem::path& path, int64_t step, const std::string& header);
+
 // The newest checkpoint directory of a run (from checkpoints/latest); an error if there is none.
 std::filesystem::path LatestCheckpoint(const std::filesystem::path& run_dir);
 

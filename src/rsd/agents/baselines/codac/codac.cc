@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "rsd/agents/offline/conservative_penalty.h"
 #include "rsd/agents/offline/networks.h"
 #include "rsd/agents/offline/quantile.h"
 #include "rsd/core/error.h"
@@ -19,7 +20,10 @@ using offline::TransitionBatch;
 class Codac : public offline::OfflineAgent {
  public:
   Codac(const offline::AgentSpec& spec, const CodacOptions& o, uint64_t seed)
-      : OfflineAgent(spec), o_(o), generator_(at::detail::createCPUGenerator(seed)) {
+      : OfflineAgent(spec),
+        o_(o),
+        generator_(at::detail::createCPUGenerator(seed)),
+        penalty_weight_(o.min_z_weight, o.lagrange_gap, o.critic_lr) {
     torch::manual_seed(seed);
     const risk::RiskMeasure measure = risk::ParseRisk(o.risk);
     RSD_CHECK(measure.kind() == risk::RiskKind::kCvar || measure.kind() == risk::RiskKind::kMean,
@@ -37,22 +41,17 @@ class Codac : public offline::OfflineAgent {
       offline::HardCopy(*z_target_[k], *z_[k]);
     }
     log_alpha_ = torch::full({1}, std::log(o.alpha), torch::requires_grad());
-    log_alpha_prime_ = torch::zeros({1}, torch::requires_grad());
     actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr));
-    std::vector<at::Tensor> critic_params = z_[0]->parameters();
-    for (const at::Tensor& p : z_[1]->parameters()) critic_params.push_back(p);
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_params, torch::optim::AdamOptions(o.critic_lr));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(offline::JoinParameters(*z_[0], *z_[1]),
+                                                       torch::optim::AdamOptions(o.critic_lr));
     alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_},
                                                       torch::optim::AdamOptions(o.actor_lr));
-    alpha_prime_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_prime_},
-                                                            torch::optim::AdamOptions(o.critic_lr));
     scalars_ = std::make_shared<torch::nn::Module>();
     scalars_->register_parameter("log_alpha", log_alpha_);
-    scalars_->register_parameter("log_alpha_prime", log_alpha_prime_);
   }
 
   LossLog Update(const TransitionBatch& b) override {
-    const int64_t batch = b.obs.size(0), n = o_.n_actions, act = spec().act_dim;
+    const int64_t batch = b.obs.size(0);
     const at::Tensor alpha = log_alpha_.exp().detach();
     // Distributional TD target y [B, N'] with the fractions' masses p' as weights.
     const Fractions next = Draw(batch);
@@ -68,44 +67,23 @@ class Codac : public offline::OfflineAgent {
     const Fractions f = Draw(batch);
     // One random quantile index per batch for the penalty (codac.py:238).
     const int64_t m = torch::randint(0, o_.quantiles, {1}, generator_, torch::kInt64).item<int64_t>();
-    const at::Tensor s_rep = b.obs.repeat_interleave(n, 0);
-    const at::Tensor f_rep = f.tau.repeat_interleave(n, 0);  // [B·n, N]
-    at::Tensor a_unif, a_pi, log_pi_pi, a_pin, log_pi_pin;
-    {
-      torch::NoGradGuard no_grad;
-      a_unif = torch::rand({batch * n, act}, generator_, torch::kFloat32) * 2.0 - 1.0;
-      std::tie(a_pi, log_pi_pi) = actor_->SampleMany(b.obs, n, generator_);
-      std::tie(a_pin, log_pi_pin) = actor_->SampleMany(b.next_obs, n, generator_);
-    }
-    const double log_uniform = static_cast<double>(act) * std::log(0.5);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, generator_);
+    const at::Tensor f_rep = f.tau.repeat_interleave(o_.n_actions, 0);  // [B·n, N]
     at::Tensor td = torch::zeros({}), gaps[2];
     for (int k = 0; k < 2; ++k) {
       const at::Tensor z = z_[k]->forward(b.obs, b.actions, f.tau);  // [B, N]
       td = td + offline::QuantileHuberLoss(z, f.tau, target, next.weight, 1.0);
-      const at::Tensor cat = torch::cat({QuantileAt(k, s_rep, a_unif, f_rep, m) - log_uniform,
-                                         QuantileAt(k, s_rep, a_pi, f_rep, m) - log_pi_pi,
-                                         QuantileAt(k, s_rep, a_pin, f_rep, m) - log_pi_pin}, 1);  // [B·n, 3]
-      const at::Tensor lse = torch::logsumexp(cat.view({batch, n, 3}).reshape({batch, 3 * n}), 1);
+      const at::Tensor lse = offline::ImportanceLogSumExp(p, QuantileAt(k, p.states, p.uniform, f_rep, m),
+                                                          QuantileAt(k, p.states, p.policy, f_rep, m),
+                                                          QuantileAt(k, p.states, p.policy_next, f_rep, m), 1.0);
       gaps[k] = lse.mean() - z.mean();
     }
-    at::Tensor critic_loss = td, alpha_prime_loss = torch::zeros({}), alpha_prime = torch::zeros({});
-    for (int k = 0; k < 2; ++k) {
-      if (o_.lagrange_gap >= 0.0) {
-        alpha_prime = log_alpha_prime_.exp().clamp(0.0, 1e6);
-        critic_loss = critic_loss + alpha_prime.detach() * (o_.min_z_weight * gaps[k] - o_.lagrange_gap);
-        alpha_prime_loss = alpha_prime_loss - 0.5 * alpha_prime * (o_.min_z_weight * gaps[k].detach() - o_.lagrange_gap);
-      } else {
-        critic_loss = critic_loss + o_.min_z_weight * gaps[k];
-      }
-    }
+    at::Tensor critic_loss = td;
+    for (const at::Tensor& gap : gaps) critic_loss = critic_loss + penalty_weight_.Term(gap);
     critic_opt_->zero_grad();
     critic_loss.backward();
     critic_opt_->step();
-    if (o_.lagrange_gap >= 0.0) {
-      alpha_prime_opt_->zero_grad();
-      alpha_prime_loss.backward();
-      alpha_prime_opt_->step();
-    }
+    penalty_weight_.Step();
 
     // Actor on the updated critics, with fresh fractions (codac.py:293-315, version 2).
     const Fractions fa = Draw(batch);
@@ -129,17 +107,17 @@ class Codac : public offline::OfflineAgent {
             {"cql_gap", 0.5 * (gaps[0].item<double>() + gaps[1].item<double>())},
             {"actor", actor_loss.item<double>()},
             {"alpha", alpha.item<double>()},
-            {"alpha_prime", o_.lagrange_gap >= 0.0 ? alpha_prime.item<double>() : o_.min_z_weight}};
+            {"alpha_prime", penalty_weight_.LogValue()}};
   }
 
   std::vector<std::pair<std::string, torch::nn::Module*>> Modules() override {
     return {{"actor", actor_.get()},      {"actor_target", actor_target_.get()}, {"z1", z_[0].get()},
             {"z2", z_[1].get()},          {"z1_target", z_target_[0].get()},     {"z2_target", z_target_[1].get()},
-            {"scalars", scalars_.get()}};
+            {"scalars", scalars_.get()},    {"penalty_weight", &penalty_weight_.module()}};
   }
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers() override {
     return {{"actor", actor_opt_.get()}, {"critic", critic_opt_.get()}, {"alpha", alpha_opt_.get()},
-            {"alpha_prime", alpha_prime_opt_.get()}};
+            {"alpha_prime", &penalty_weight_.optimizer()}};
   }
   at::Generator& generator() override { return generator_; }
   std::string risk() const override { return o_.risk; }
@@ -166,9 +144,10 @@ class Codac : public offline::OfflineAgent {
   offline::TanhGaussianActor actor_{nullptr}, actor_target_{nullptr};
   offline::QuantileCritic z_[2] = {offline::QuantileCritic(nullptr), offline::QuantileCritic(nullptr)};
   offline::QuantileCritic z_target_[2] = {offline::QuantileCritic(nullptr), offline::QuantileCritic(nullptr)};
-  at::Tensor log_alpha_, log_alpha_prime_;
+  offline::PenaltyWeight penalty_weight_;
+  at::Tensor log_alpha_;
   std::shared_ptr<torch::nn::Module> scalars_;
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_, alpha_prime_opt_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "rsd/agents/offline/conservative_penalty.h"
 #include "rsd/agents/offline/networks.h"
 #include "rsd/core/error.h"
 
@@ -16,7 +17,10 @@ using offline::TransitionBatch;
 class Cql : public offline::OfflineAgent {
  public:
   Cql(const offline::AgentSpec& spec, const CqlOptions& o, uint64_t seed)
-      : OfflineAgent(spec), o_(o), generator_(at::detail::createCPUGenerator(seed)) {
+      : OfflineAgent(spec),
+        o_(o),
+        generator_(at::detail::createCPUGenerator(seed)),
+        penalty_weight_(o.alpha_cql, o.lagrange_gap, o.critic_lr) {
     torch::manual_seed(seed);  // network initialisation
     offline::TanhGaussianOptions a{spec.obs_dim, spec.act_dim, o.hidden, o.actor_layers};
     a.log_std_offset = o.log_std_offset;
@@ -29,19 +33,14 @@ class Cql : public offline::OfflineAgent {
       offline::HardCopy(*q_target_[k], *q_[k]);
     }
     log_alpha_ = torch::full({1}, std::log(o.alpha_init), torch::requires_grad());
-    log_alpha_prime_ = torch::zeros({1}, torch::requires_grad());
     target_entropy_ = std::isnan(o.target_entropy) ? -static_cast<double>(spec.act_dim) : o.target_entropy;
     actor_opt_ = std::make_unique<torch::optim::Adam>(actor_->parameters(), torch::optim::AdamOptions(o.actor_lr));
-    std::vector<at::Tensor> critic_params = q_[0]->parameters();
-    for (const at::Tensor& p : q_[1]->parameters()) critic_params.push_back(p);
-    critic_opt_ = std::make_unique<torch::optim::Adam>(critic_params, torch::optim::AdamOptions(o.critic_lr));
+    critic_opt_ = std::make_unique<torch::optim::Adam>(offline::JoinParameters(*q_[0], *q_[1]),
+                                                       torch::optim::AdamOptions(o.critic_lr));
     alpha_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_},
                                                       torch::optim::AdamOptions(o.actor_lr));
-    alpha_prime_opt_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_prime_},
-                                                            torch::optim::AdamOptions(o.critic_lr));
     scalars_ = std::make_shared<torch::nn::Module>();
     scalars_->register_parameter("log_alpha", log_alpha_);
-    scalars_->register_parameter("log_alpha_prime", log_alpha_prime_);
   }
 
   LossLog Update(const TransitionBatch& b) override {
@@ -67,40 +66,19 @@ class Cql : public offline::OfflineAgent {
       target = b.rewards + o_.gamma * b.not_done * q_next;  // [B, 1]
     }
     // Conservative penalty: n actions of each kind per state, evaluated at s, importance-weighted.
-    const int64_t batch = b.obs.size(0), n = o_.n_actions, act = spec().act_dim;
-    const at::Tensor s_rep = b.obs.repeat_interleave(n, 0);  // [B·n, D]
-    at::Tensor a_unif, a_pi, log_pi_pi, a_pin, log_pi_pin;
-    {
-      torch::NoGradGuard no_grad;  // sampled actions and their densities carry no gradient (CORL)
-      a_unif = torch::rand({batch * n, act}, generator_, torch::kFloat32) * 2.0 - 1.0;
-      std::tie(a_pi, log_pi_pi) = actor_->SampleMany(b.obs, n, generator_);
-      std::tie(a_pin, log_pi_pin) = actor_->SampleMany(b.next_obs, n, generator_);
-    }
-    const double log_uniform = static_cast<double>(act) * std::log(0.5);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, generator_);
     at::Tensor td = torch::zeros({});
-    at::Tensor penalties[2], gaps[2], q_data[2];
+    at::Tensor gaps[2], q_data[2];
     for (int k = 0; k < 2; ++k) {
       q_data[k] = q_[k]->forward(b.obs, b.actions);
       td = td + torch::mse_loss(q_data[k], target);
-      const at::Tensor cat = torch::cat({q_[k]->forward(s_rep, a_unif) - log_uniform,
-                                         q_[k]->forward(s_rep, a_pi) - log_pi_pi,
-                                         q_[k]->forward(s_rep, a_pin) - log_pi_pin}, 1);  // [B·n, 3]
-      const at::Tensor per_state = cat.view({batch, n, 3}).reshape({batch, 3 * n}) / o_.temperature;
-      const at::Tensor lse = o_.temperature * torch::logsumexp(per_state, 1, true);  // [B, 1]
+      const at::Tensor lse = offline::ImportanceLogSumExp(p, q_[k]->forward(p.states, p.uniform),
+                                                          q_[k]->forward(p.states, p.policy),
+                                                          q_[k]->forward(p.states, p.policy_next), o_.temperature);
       gaps[k] = (lse - q_data[k]).mean();
     }
-    at::Tensor alpha_prime_loss = torch::zeros({});
-    at::Tensor alpha_prime = torch::zeros({});
-    for (int k = 0; k < 2; ++k) {
-      if (o_.lagrange_gap >= 0.0) {
-        alpha_prime = log_alpha_prime_.exp().clamp(0.0, 1e6);
-        penalties[k] = alpha_prime.detach() * (o_.alpha_cql * gaps[k] - o_.lagrange_gap);
-        alpha_prime_loss = alpha_prime_loss - 0.5 * alpha_prime * (o_.alpha_cql * gaps[k].detach() - o_.lagrange_gap);
-      } else {
-        penalties[k] = o_.alpha_cql * gaps[k];
-      }
-    }
-    const at::Tensor critic_loss = td + penalties[0] + penalties[1];
+    const at::Tensor penalty_0 = penalty_weight_.Term(gaps[0]);
+    const at::Tensor critic_loss = td + penalty_0 + penalty_weight_.Term(gaps[1]);
 
     if (o_.auto_alpha) {
       alpha_opt_->zero_grad();
@@ -113,28 +91,25 @@ class Cql : public offline::OfflineAgent {
     critic_opt_->zero_grad();  // drops what the actor loss left on the critics
     critic_loss.backward();
     critic_opt_->step();
-    if (o_.lagrange_gap >= 0.0) {
-      alpha_prime_opt_->zero_grad();
-      alpha_prime_loss.backward();
-      alpha_prime_opt_->step();
-    }
+    penalty_weight_.Step();
     for (int k = 0; k < 2; ++k) offline::PolyakUpdate(*q_target_[k], *q_[k], o_.tau);
     ++steps_;
     return {{"critic_td", td.item<double>()},
             {"cql_gap", 0.5 * (gaps[0].item<double>() + gaps[1].item<double>())},
             {"actor", actor_loss.item<double>()},
             {"alpha", alpha.item<double>()},
-            {"alpha_prime", o_.lagrange_gap >= 0.0 ? alpha_prime.item<double>() : o_.alpha_cql},
+            {"alpha_prime", penalty_weight_.LogValue()},
             {"q_data", q_data[0].mean().item<double>()}};
   }
 
   std::vector<std::pair<std::string, torch::nn::Module*>> Modules() override {
     return {{"actor", actor_.get()}, {"q1", q_[0].get()}, {"q2", q_[1].get()},
-            {"q1_target", q_target_[0].get()}, {"q2_target", q_target_[1].get()}, {"scalars", scalars_.get()}};
+            {"q1_target", q_target_[0].get()}, {"q2_target", q_target_[1].get()}, {"scalars", scalars_.get()},
+            {"penalty_weight", &penalty_weight_.module()}};
   }
   std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers() override {
     return {{"actor", actor_opt_.get()}, {"critic", critic_opt_.get()}, {"alpha", alpha_opt_.get()},
-            {"alpha_prime", alpha_prime_opt_.get()}};
+            {"alpha_prime", &penalty_weight_.optimizer()}};
   }
   at::Generator& generator() override { return generator_; }
   std::string risk() const override { return "mean"; }
@@ -154,11 +129,12 @@ class Cql : public offline::OfflineAgent {
   offline::TanhGaussianActor actor_{nullptr};
   offline::QNetwork q_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
   offline::QNetwork q_target_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
-  at::Tensor log_alpha_, log_alpha_prime_;
+  offline::PenaltyWeight penalty_weight_;
+  at::Tensor log_alpha_;
   std::shared_ptr<torch::nn::Module> scalars_;
   double target_entropy_ = 0;
   int64_t steps_ = 0;
-  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_, alpha_prime_opt_;
+  std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
 };
 
 }  // namespace

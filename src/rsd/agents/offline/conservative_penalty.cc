@@ -1,0 +1,65 @@
+#include "rsd/agents/offline/conservative_penalty.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+
+namespace rsd::agents::offline {
+
+PenaltyActions DrawPenaltyActions(TanhGaussianActorImpl& actor, const at::Tensor& obs, const at::Tensor& next_obs,
+                                  int64_t n, at::Generator& generator) {
+  torch::NoGradGuard no_grad;
+  PenaltyActions p;
+  p.batch = obs.size(0);
+  p.n = n;
+  const int64_t act = actor.act_dim();
+  p.states = obs.repeat_interleave(n, 0);
+  p.uniform = torch::rand({p.batch * n, act}, generator, torch::kFloat32) * 2.0 - 1.0;
+  std::tie(p.policy, p.log_pi) = actor.SampleMany(obs, n, generator);
+  std::tie(p.policy_next, p.log_pi_next) = actor.SampleMany(next_obs, n, generator);
+  p.log_uniform = static_cast<double>(act) * std::log(0.5);
+  return p;
+}
+
+at::Tensor ImportanceLogSumExp(const PenaltyActions& p, const at::Tensor& uniform_values,
+                               const at::Tensor& policy_values, const at::Tensor& policy_next_values,
+                               double temperature) {
+  const at::Tensor cat = torch::cat({uniform_values - p.log_uniform, policy_values - p.log_pi,
+                                     policy_next_values - p.log_pi_next}, 1);  // [B·n, 3]
+  const at::Tensor per_state = cat.view({p.batch, p.n, 3}).reshape({p.batch, 3 * p.n}) / temperature;
+  return temperature * torch::logsumexp(per_state, 1, true);
+}
+
+PenaltyWeight::PenaltyWeight(double weight, double lagrange_gap, double lr)
+    : weight_(weight), gap_(lagrange_gap), module_(std::make_shared<torch::nn::Module>()) {
+  log_alpha_prime_ = module_->register_parameter("log_alpha_prime", torch::zeros({1}));
+  optimizer_ = std::make_unique<torch::optim::Adam>(std::vector<at::Tensor>{log_alpha_prime_},
+                                                    torch::optim::AdamOptions(lr));
+  loss_ = torch::zeros({});
+}
+
+at::Tensor PenaltyWeight::Term(const at::Tensor& gap) {
+  if (gap_ < 0.0) return weight_ * gap;
+  alpha_prime_ = log_alpha_prime_.exp().clamp(0.0, 1e6);
+  loss_ = loss_ - 0.5 * alpha_prime_ * (weight_ * gap.detach() - gap_);
+  return alpha_prime_.detach() * (weight_ * gap - gap_);
+}
+
+void PenaltyWeight::Step() {
+  if (gap_ >= 0.0) {
+    optimizer_->zero_grad();
+    loss_.backward();
+    optimizer_->step();
+  }
+  loss_ = torch::zeros({});
+}
+
+double PenaltyWeight::LogValue() const { return gap_ >= 0.0 ? alpha_prime_.item<double>() : weight_; }
+
+std::vector<at::Tensor> JoinParameters(const torch::nn::Module& a, const torch::nn::Module& b) {
+  std::vector<at::Tensor> params = a.parameters();
+  for (const at::Tensor& p : b.parameters()) params.push_back(p);
+  return params;
+}
+
+}  // namespace rsd::agents::offline
