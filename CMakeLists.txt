@@ -12,6 +12,16 @@ endif()
 option(RSD_WERROR "Treat warnings in rsd's own code as errors (CI turns this on)" OFF)
 option(RSD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(RSD_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (make test-asan)" OFF)
+option(RSD_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang; make fuzz)" OFF)
+
+if(RSD_SANITIZE)
+  # -fno-sanitize-recover: the first report aborts the test, so a finding can never scroll past.
+  # -fno-omit-frame-pointer: readable stacks. LibTorch itself is not instrumented; its allocations
+  # are still checked because ASan replaces malloc for the whole process.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Torch REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
@@ -47,6 +57,10 @@ add_subdirectory(src/rsd)
 
 if(RSD_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(RSD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(RSD_BUILD_TESTS)

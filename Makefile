@@ -3,8 +3,9 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?= -DCMAKE_BUILD_TYPE=Release -DRSD_WERROR=ON
+ASAN_OPTIONS ?= detect_leaks=1:abort_on_error=1:detect_stack_use_after_return=0
 
-.PHONY: deps build test test-slow test-all demo clean
+.PHONY: deps build test test-slow test-all test-asan fuzz demo clean
 
 deps:
 	./scripts/setup-deps.sh
@@ -25,6 +26,16 @@ test-slow: build
 
 test-all: build
 	cd $(BUILD) && ctest -j $(JOBS) --output-on-failure
+
+# The fast suite built with AddressSanitizer + UndefinedBehaviorSanitizer (issue #17). Its own build
+# folder, so it never disturbs the optimised one. ASAN_OPTIONS make every finding fatal.
+ASAN_BUILD ?= build-asan
+test-asan: deps
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSD_SANITIZE=ON -DRSD_BUILD_BENCH=OFF
+	cmake --build $(ASAN_BUILD) -j $(JOBS)
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
+	  ctest -L fast -j $(JOBS) --output-on-failure
 
 demo: build
 	./scripts/demo.sh $(BUILD)

@@ -57,3 +57,13 @@ target_link_libraries(rsd_baselines_tests PRIVATE rsd::baselines)
 target_compile_definitions(rsd_baselines_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rsd_add_test_binary(rsd_baselines_slow_tests slow baselines/baselines_slow_test.cc)
 target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)
+
+# The table of bad inputs, each run through the real binary (tests/cli/bad_inputs.txt). One ctest
+# entry: the cases share one tiny dataset and run made in SetUpTestSuite.
+add_executable(rsd_bad_inputs_test cli/bad_inputs_test.cc)
+target_link_libraries(rsd_bad_inputs_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+target_compile_definitions(rsd_bad_inputs_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
+                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(rsd_bad_inputs_test rsd)
+add_test(NAME BadInputs COMMAND rsd_bad_inputs_test)
+set_tests_properties(BadInputs PROPERTIES LABELS fast COST 200)

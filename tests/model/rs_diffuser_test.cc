@@ -424,10 +424,10 @@ TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   testing::TempDir dir;
   RsDiffuserOptions o = testing::SmallOptions(2);
   o.train.critic_risky_fraction = 0.5;
-  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "a", false), "need infos/risky");
+  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "a", false), "lacks the column infos/risky");
   o.train.critic_risky_fraction = 0.0;
   o.model.critic_risky_head = 1.0;
-  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "b", false), "need infos/risky");
+  RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "b", false), "lacks the column infos/risky");
   core::Config bad = core::Config::FromString("[model]\ncritic_input = \"blurry\"\n");
   RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad), "model.critic_input");
   core::Config bad_ranker = core::Config::FromString("[model]\nranking_critic = \"noisy\"\n");
@@ -439,7 +439,7 @@ TEST(RsDiffuserErrors, DatasetDimensionsMustMatchCheckpoint) {
   TrainRsDiffuser(testing::BranchDataset(1, 10), testing::SmallOptions(2), dir / "run", false);
   const data::OfflineDataset other = testing::RandomEpisodes(1, 5, 10, /*obs_dim=*/3, /*act_dim=*/1);
   RsDiffuserOptions more = testing::SmallOptions(4);
-  RSD_EXPECT_ERROR(TrainRsDiffuser(other, more, dir / "run", true), "dataset has obs_dim 3");
+  RSD_EXPECT_ERROR(TrainRsDiffuser(other, more, dir / "run", true), "has observations of width 3");
 }
 
 TEST(RsDiffuserErrors, TruncatedOrCorruptCheckpointIsAClearError) {

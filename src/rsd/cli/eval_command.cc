@@ -119,6 +119,17 @@ core::Config EvalEnvConfig(const fs::path& run, const EvalArgs& args) {
   return env_config;
 }
 
+// The environment must have the observation and action widths the run was trained on; checked
+// before anything is written into the run.
+void CheckEnvMatchesRun(const EvalArgs& args, core::Config env_config, int obs_dim, int act_dim) {
+  const std::unique_ptr<envs::Env> env = envs::MakeEnv(args.env, env_config);
+  const envs::EnvSpec& spec = env->spec();
+  RSD_CHECK(spec.obs_dim == obs_dim && spec.act_dim == act_dim,
+            "--env {} has observations of width {} and actions of width {}, but {} was trained on {} and {}; "
+            "evaluate it on the environment its data came from (see {}/dataset.json)",
+            args.env, spec.obs_dim, spec.act_dim, args.run, obs_dim, act_dim, args.run);
+}
+
 // A baseline (CQL, CODAC, …): its risk is fixed at training, so one evaluation per run, labelled
 // with that risk; the same episodes, metrics and files as RS-Diffuser's.
 void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config& run_config) {
@@ -137,7 +148,8 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
   RSD_CHECK(!args.risk_given || args.risks == risk_spec,
             "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it. Omit --risk, or train "
             "another run with that risk", algo, risk_spec, args.risks);
-  fs::create_directories(run / "eval");
+  CheckEnvMatchesRun(args, env_config, agents.front()->spec().obs_dim, agents.front()->spec().act_dim);
+  core::CreateDirectories(run / "eval");
   eval::RecordCommand(run, CommandLine());
   std::vector<eval::EvalRun> runs;
   std::vector<eval::EpisodeMetrics> metrics;
@@ -213,8 +225,9 @@ void RunEval(const EvalArgs& args) {
   const std::string ranking_kind = ranking_options.ranking_critic == "clean"
                                        ? std::string("ranking critic (clean plans)")
                                        : fmt::format("guiding critic ({} plans)", ranking_options.critic_input);
+  CheckEnvMatchesRun(args, env_config, models.front().shape().obs_dim, models.front().shape().act_dim);
 
-  fs::create_directories(run / "eval");
+  core::CreateDirectories(run / "eval");
   eval::RecordCommand(run, CommandLine());
   std::string table = TableHeader(seeds.size(), args.episodes);
   for (const std::string& risk_spec : risks) {
@@ -297,9 +310,11 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
   cmd->add_option("--episodes", args->episodes, "episodes per seed")->default_val(100)->check(CLI::PositiveNumber);
   cmd->add_option("--eval-seed", args->eval_seed, "seed of the evaluation episodes")->default_val(1000);
-  cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)");
-  cmd->add_option("--steps", args->steps, "sampling steps (default: preset)");
-  cmd->add_option("--execute", args->execute, "planned actions executed per plan before replanning (default: preset)");
+  cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--steps", args->steps, "sampling steps (default: preset)")->check(CLI::PositiveNumber);
+  cmd->add_option("--execute", args->execute, "planned actions executed per plan before replanning (default: preset)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);

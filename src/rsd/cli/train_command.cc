@@ -58,7 +58,7 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
               "{} already holds a trained model; pass --resume to continue it or choose another --out",
               dir.string());
   }
-  fs::create_directories(run);
+  core::CreateDirectories(run);
   config.WriteResolved(run / "config.toml");
   eval::RecordCommand(run, CommandLine());
   WriteDatasetRecord(run / "dataset.json", args.data, dataset);
@@ -122,6 +122,9 @@ void RunTrain(const TrainArgs& args) {
 
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.train.seed)};
   if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
+  for (int64_t seed : seeds) {  // every check before the run folder is touched
+    agents::CheckTrainingData(dataset, args.data, options, SeedDir(run, seed), args.resume);
+  }
   PrepareRunDir(args, seeds, config, dataset);
 
   for (int64_t seed : seeds) {

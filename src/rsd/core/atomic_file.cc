@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
@@ -22,10 +24,14 @@ fs::path TempSibling(const fs::path& path) {
 }  // namespace
 
 void WriteAtomic(const fs::path& path, const std::function<void(const fs::path&)>& write) {
-  if (path.has_parent_path()) {
-    std::error_code ec;
-    fs::create_directories(path.parent_path(), ec);
-    RSD_CHECK(!ec, "cannot create directory {}: {}", path.parent_path().string(), ec.message());
+  if (path.has_parent_path()) CreateDirectories(path.parent_path());
+  // A device or pipe (`--out /dev/stdout`, `/dev/full`, a FIFO) cannot be replaced by a rename, and
+  // must not be: renaming over /dev/full would swap the device for a plain file. Write through it.
+  std::error_code status_ec;
+  const fs::file_status status = fs::status(path, status_ec);
+  if (!status_ec && fs::exists(status) && !fs::is_regular_file(status) && !fs::is_directory(status)) {
+    write(path);
+    return;
   }
   const fs::path temp = TempSibling(path);
   try {
@@ -56,12 +62,23 @@ void WriteAtomic(const fs::path& path, const std::function<void(const fs::path&)
 
 void WriteFileAtomic(const fs::path& path, std::string_view contents) {
   WriteAtomic(path, [&](const fs::path& temp) {
+    errno = 0;
     std::ofstream out(temp, std::ios::binary);
-    RSD_CHECK(out.good(), "cannot open {} for writing", temp.string());
+    RSD_CHECK(out.good(), "cannot open {} for writing: {}; choose a writable output path", temp.string(),
+              std::strerror(errno));
     out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
     out.flush();
-    RSD_CHECK(out.good(), "writing {} failed (disk full?)", path.string());
+    out.close();
+    RSD_CHECK(!out.fail(), "writing {} failed: {}; free some disk space or choose another output path",
+              path.string(), errno != 0 ? std::strerror(errno) : "write error");
   });
+}
+
+void CreateDirectories(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  RSD_CHECK(!ec, "cannot create directory {}: {}; choose an output path where you can write", dir.string(),
+            ec.message());
 }
 
 std::string ReadFile(const fs::path& path) {

@@ -23,6 +23,10 @@ void WriteAtomic(const std::filesystem::path& path,
 // Writes `contents` to `path` atomically.
 void WriteFileAtomic(const std::filesystem::path& path, std::string_view contents);
 
+// Creates `dir` and its parents; failure (read-only file system, permissions, a file in the way)
+// is an rsd::Error naming the folder, the reason and what to do.
+void CreateDirectories(const std::filesystem::path& dir);
+
 // Reads a whole file; a missing or unreadable file is an rsd::Error naming it.
 std::string ReadFile(const std::filesystem::path& path);
 

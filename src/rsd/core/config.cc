@@ -1,5 +1,6 @@
 #include "rsd/core/config.h"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <sstream>
@@ -19,9 +20,26 @@ struct Config::State {
   // Keys that preset variants (ApplyVariant) set, as "<table>.<name>.<key>" → "<key>", checked
   // against `used` by CheckAllUsed.
   std::map<std::string, std::string> variant_keys;
+  std::set<std::string> from_set;  // keys given with --set, for messages
 };
 
 namespace {
+
+// Levenshtein distance, for "did you mean" suggestions on a misspelt key.
+size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
 
 std::vector<std::string> SplitKey(std::string_view key) {
   std::vector<std::string> parts;
@@ -149,6 +167,7 @@ void Config::Override(std::string_view assignment) {
               value_text, TypeName(value));
   }
   parent.insert_or_assign(parts.back(), std::move(value));
+  state_->from_set.insert(key);
 }
 
 void Config::Override(const std::vector<std::string>& assignments) {
@@ -283,9 +302,26 @@ void Config::CheckAllUsed() const {
   for (const auto& [variant_key, key] : state_->variant_keys) {
     if (state_->used.count(key) == 0) unknown.push_back(variant_key);
   }
-  RSD_CHECK(unknown.empty(),
-            "config {}: unknown key(s) {}; check the spelling against the preset files in configs/",
-            state_->source, fmt::join(unknown, ", "));
+  if (unknown.empty()) return;
+  // Each unknown key with where it came from and the closest key rsd reads, when one is close.
+  std::vector<std::string> described;
+  for (const std::string& key : unknown) {
+    std::string best;
+    size_t best_distance = std::max<size_t>(2, key.size() / 4) + 1;
+    for (const std::string& known : state_->used) {
+      const size_t distance = EditDistance(key, known);
+      if (distance < best_distance) {
+        best = known;
+        best_distance = distance;
+      }
+    }
+    std::string text = key;
+    if (state_->from_set.count(key) > 0) text += " (from --set)";
+    if (!best.empty()) text += " (did you mean " + best + "?)";
+    described.push_back(text);
+  }
+  RSD_FAIL("config {}: unknown key(s) {}; check the spelling against the preset files in configs/",
+           state_->source.empty() ? std::string("(defaults and --set)") : state_->source, fmt::join(described, ", "));
 }
 
 std::vector<std::string> Config::Assignments(std::string_view section) const {

@@ -1,5 +1,12 @@
 #include "rsd/data/hdf5_file.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include "rsd/core/error.h"
 
 namespace rsd::data {
@@ -54,6 +61,18 @@ void Hid::Reset() {
 Hdf5File Hdf5File::Open(const std::filesystem::path& path) {
   SilenceHdf5();
   RSD_CHECK(std::filesystem::exists(path), "dataset {} does not exist", path.string());
+  {
+    // A file another process has open for writing carries HDF5's exclusive lock (flock); say so
+    // instead of calling a file that is still being written corrupt.
+    const int fd = ::open(path.c_str(), O_RDONLY);
+    RSD_CHECK(fd >= 0, "dataset {} cannot be read: {}", path.string(), std::strerror(errno));
+    const bool locked = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+    ::close(fd);
+    RSD_CHECK(!locked,
+              "dataset {} is open for writing in another process (it holds the file's lock); wait until that "
+              "process finishes, then run this again",
+              path.string());
+  }
   RSD_CHECK(H5Fis_hdf5(path.c_str()) > 0,
             "dataset {} is not an HDF5 file; rsd reads D4RL-layout .h5/.hdf5 files (see `rsd data "
             "info --help`)",

@@ -27,7 +27,7 @@ std::unique_ptr<Env> MakeEnv(std::string_view name, core::Config& config) {
   for (const auto& [robot_name, robot] : robots) {
     if (name == robot_name) return std::make_unique<RiskyLocomotion>(robot, ReadLocomotionOptions(robot, config));
   }
-  RSD_FAIL("unknown environment '{}'; registered: {}", name, fmt::join(EnvNames(), ", "));
+  RSD_FAIL("unknown environment '{}'; registered: {} (see rsd env list)", name, fmt::join(EnvNames(), ", "));
 }
 
 }  // namespace rsd::envs

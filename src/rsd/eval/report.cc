@@ -101,7 +101,7 @@ std::string InferenceCell(const nlohmann::json& e) {
 }  // namespace
 
 void RecordCommand(const fs::path& run, const std::string& command) {
-  fs::create_directories(run);
+  core::CreateDirectories(run);
   std::ofstream out(run / "commands.txt", std::ios::app);
   out << command << "\n";
 }

@@ -132,6 +132,10 @@ RiskMeasure ParseRisk(std::string_view spec) {
   }
   RSD_CHECK(parsed == value_text.size() && !value_text.empty(),
             "risk measure '{}': '{}' is not a number; {}", spec, value_text, kAcceptedForms);
+  if (name == "cvar" || name == "upper" || name == "var") {
+    RSD_CHECK(value > 0.0 && value <= 1.0, "risk measure '{}': the level alpha must lie in (0, 1], got {}; {}", spec,
+              value_text, kAcceptedForms);
+  }
   if (name == "cvar") return RiskMeasure(RiskKind::kCvar, value);
   if (name == "upper") return RiskMeasure(RiskKind::kUpper, value);
   if (name == "var") return RiskMeasure(RiskKind::kVar, value);

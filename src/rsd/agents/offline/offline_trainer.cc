@@ -144,7 +144,7 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
   core::Rng sampler_rng(core::DeriveSeed(to.seed, "transition-sampler"));
   LogWindow window;
   int64_t step = 0;
-  fs::create_directories(run_dir);
+  core::CreateDirectories(run_dir);
   if (resume) step = LoadTrainState(LatestCheckpoint(run_dir), *agent, sampler_rng, window);
 
   OfflineTrainSummary summary;

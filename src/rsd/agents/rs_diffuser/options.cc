@@ -68,10 +68,12 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   p.fused = c.GetBool("plan.fused", p.fused);
 
   RSD_CHECK(m.horizon >= 1, "model.horizon must be at least 1, got {}", m.horizon);
-  RSD_CHECK(t.steps >= 1 && t.batch >= 1, "train.steps and train.batch must be positive");
+  RSD_CHECK(t.steps >= 1, "train.steps must be positive, got {}", t.steps);
+  RSD_CHECK(t.batch >= 1, "train.batch must be positive, got {}", t.batch);
   RSD_CHECK(t.lr > 0, "train.lr must be positive, got {}", t.lr);
   RSD_CHECK(t.ema_decay >= 0 && t.ema_decay < 1, "train.ema_decay must lie in [0, 1), got {}", t.ema_decay);
-  RSD_CHECK(t.log_every >= 1 && t.checkpoint_every >= 1, "train.log_every and train.checkpoint_every must be positive");
+  RSD_CHECK(t.log_every >= 1, "train.log_every must be positive, got {}", t.log_every);
+  RSD_CHECK(t.checkpoint_every >= 1, "train.checkpoint_every must be positive, got {}", t.checkpoint_every);
   RSD_CHECK(t.threads >= 1, "train.threads must be at least 1, got {}", t.threads);
   RSD_CHECK(std::isnan(t.penalty_probability) || (t.penalty_probability >= 0 && t.penalty_probability <= 1),
             "train.penalty_probability must lie in [0, 1], got {}", t.penalty_probability);

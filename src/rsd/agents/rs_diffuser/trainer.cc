@@ -167,9 +167,51 @@ fs::path LatestCheckpoint(const fs::path& run_dir) {
   return run_dir / "checkpoints" / name;
 }
 
+void CheckTrainingData(const data::OfflineDataset& dataset, const std::string& source,
+                       const RsDiffuserOptions& options, const fs::path& run_dir, bool resume) {
+  const TrainOptions& to = options.train;
+  if (resume && fs::exists(run_dir / "checkpoints" / "latest")) {
+    const fs::path checkpoint = LatestCheckpoint(run_dir);
+    const nlohmann::json model = nlohmann::json::parse(core::ReadFile(checkpoint / "model.json"), nullptr, false);
+    RSD_CHECK(model.is_object() && model.contains("obs_dim") && model.contains("act_dim") &&
+                  model.at("obs_dim").is_number_integer() && model.at("act_dim").is_number_integer(),
+              "{}/model.json is not an rsd model file; the run cannot be resumed", checkpoint.string());
+    const int obs_dim = model.at("obs_dim").get<int>();
+    const int act_dim = model.at("act_dim").get<int>();
+    RSD_CHECK(obs_dim == dataset.obs_dim && act_dim == dataset.act_dim,
+              "dataset {} has observations of width {} and actions of width {}, but {} was trained with {} and {}; "
+              "resume with the dataset it was trained on",
+              source, dataset.obs_dim, dataset.act_dim, checkpoint.string(), obs_dim, act_dim);
+  }
+  RSD_CHECK(dataset.size() > 0, "dataset {} holds no transitions; collect or import data first", source);
+  const auto need_column = [&](const char* column, const char* setting) {
+    RSD_CHECK(dataset.infos.count(column) > 0,
+              "dataset {} lacks the column infos/{}, which {} needs; re-create it with `rsd collect` or "
+              "`rsd data import … --relabel` (they write it), or turn {} off",
+              source, column, setting, setting);
+  };
+  if (to.resample_penalties) {
+    for (const char* column : {"risky", "penalized", "penalty_shift"}) need_column(column, "train.resample_penalties");
+  }
+  if (to.critic_risky_fraction > 0.0) need_column("risky", "train.critic_risky_fraction");
+  if (options.model.critic_risky_head > 0.0) need_column("risky", "model.critic_risky_head");
+
+  // A window is horizon + 1 states; frames past an episode's end repeat its last state (the
+  // padding of eq. 6's windows). Windows of episodes shorter than half a window are mostly padding:
+  // when even the longest episode is that short, the planner would learn little but padding.
+  int64_t longest = 0;
+  for (const data::Episode& e : dataset.Episodes()) longest = std::max(longest, e.length());
+  RSD_CHECK(2 * longest >= options.model.horizon + 1,
+            "dataset {}: its longest episode has {} steps, so every plan window (model.horizon {} + 1 states) "
+            "would be mostly padding; lower model.horizon to at most {} or use data with longer episodes",
+            source, longest, options.model.horizon, std::max<int64_t>(2 * longest - 1, 1));
+
+}
+
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
                              const fs::path& run_dir, bool resume) {
   const TrainOptions& to = options.train;
+  CheckTrainingData(dataset, "(the training data)", options, run_dir, resume);
   nn::ConfigureRuntime(to.threads);
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
   std::optional<data::PenaltyResampler> resampler;
@@ -184,12 +226,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   fs::path resume_dir;
   if (resume) {
     resume_dir = LatestCheckpoint(run_dir);
-    model = std::make_unique<RsDiffuser>(ReadModelFile(resume_dir));
-    RSD_CHECK(model->shape().obs_dim == dataset.obs_dim && model->shape().act_dim == dataset.act_dim,
-              "dataset has obs_dim {} and act_dim {}, but checkpoint {} was trained with {} and {}; "
-              "resume with the dataset it was trained on",
-              dataset.obs_dim, dataset.act_dim, resume_dir.string(), model->shape().obs_dim,
-              model->shape().act_dim);
+    model = std::make_unique<RsDiffuser>(ReadModelFile(resume_dir));  // widths checked above
   } else {
     TaskShape shape;
     shape.obs_dim = dataset.obs_dim;

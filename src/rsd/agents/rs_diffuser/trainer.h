@@ -29,6 +29,13 @@ struct TrainSummary {
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
                              const std::filesystem::path& run_dir, bool resume);
 
+// Checks, before anything is written, that `dataset` (read from `source`) can train with `options`:
+// the columns the options read (infos/risky, …), at least one episode as long as a plan window, and,
+// when resuming, the observation and action widths of the checkpoint in `run_dir`. Every failure is
+// an rsd::Error naming the file, the key and what to change. TrainRsDiffuser calls it too.
+void CheckTrainingData(const data::OfflineDataset& dataset, const std::string& source,
+                       const RsDiffuserOptions& options, const std::filesystem::path& run_dir, bool resume);
+
 // Rewrites a train_log.csv with `header` and only its rows up to `step` (a resumed run rewrites
 // what came after its checkpoint); a missing file becomes the header alone. Shared by every trainer.
 void TruncateLog(const std::filesystem::path& path, int64_t step, const std::string& header);
