@@ -67,3 +67,12 @@ target_compile_definitions(rsd_bad_inputs_test PRIVATE RSD_BINARY="$<TARGET_FILE
 add_dependencies(rsd_bad_inputs_test rsd)
 add_test(NAME BadInputs COMMAND rsd_bad_inputs_test)
 set_tests_properties(BadInputs PROPERTIES LABELS fast COST 200)
+
+# SIGKILL at random points and during writes, for train, collect and eval (tests/cli/kill_resume_test.cc).
+add_executable(rsd_kill_resume_test cli/kill_resume_test.cc)
+target_link_libraries(rsd_kill_resume_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+target_compile_definitions(rsd_kill_resume_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
+                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(rsd_kill_resume_test rsd)
+add_test(NAME KillAndResume COMMAND rsd_kill_resume_test)
+set_tests_properties(KillAndResume PROPERTIES LABELS fast COST 300)

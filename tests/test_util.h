@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <sstream>
+#include <vector>
 #include <string>
 
 #include "rsd/core/error.h"
@@ -14,6 +17,32 @@
 #include "rsd/data/offline_dataset.h"
 
 namespace rsd::testing {
+
+// train_log.csv without its one wall-clock column (steps_per_s), which no two runs share.
+inline std::string LogWithoutTimings(const std::filesystem::path& path) {
+  std::istringstream in(core::ReadFile(path));
+  std::string line, out;
+  int timing_column = -1;
+  while (std::getline(in, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (timing_column < 0) {
+      timing_column = static_cast<int>(std::find(cells.begin(), cells.end(), "steps_per_s") - cells.begin());
+    }
+    for (size_t c = 0; c < cells.size(); ++c) {
+      if (static_cast<int>(c) != timing_column) out += cells[c] + ",";
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+// A run killed between checkpoints: its directory holds the checkpoints up to the last one
+// written (step 4), and log rows past it (steps 6 and 9, written before the kill). Resuming must
+// reproduce the uninterrupted run exactly: weights, optimizer and generator state (the checkpoint
+// files byte for byte) and every train_log.csv row — including the row at step 6, whose window
+// (steps 4–6) straddles the checkpoint, so the partial window sums must travel in the checkpoint.
 
 
 // A dataset of `episodes` episodes with random lengths in [1, max_len]; each one ends in a

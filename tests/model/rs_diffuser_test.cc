@@ -81,31 +81,6 @@ TEST(RsDiffuserTraining, ResumeEqualsUninterruptedRun) {
   ExpectSameWeights(LatestCheckpoint(dir / "straight"), LatestCheckpoint(dir / "resumed"));
 }
 
-// train_log.csv without its one wall-clock column (steps_per_s), which no two runs share.
-std::string LogWithoutTimings(const fs::path& path) {
-  std::istringstream in(core::ReadFile(path));
-  std::string line, out;
-  int timing_column = -1;
-  while (std::getline(in, line)) {
-    std::vector<std::string> cells;
-    std::stringstream row(line);
-    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
-    if (timing_column < 0) {
-      timing_column = static_cast<int>(std::find(cells.begin(), cells.end(), "steps_per_s") - cells.begin());
-    }
-    for (size_t c = 0; c < cells.size(); ++c) {
-      if (static_cast<int>(c) != timing_column) out += cells[c] + ",";
-    }
-    out += "\n";
-  }
-  return out;
-}
-
-// A run killed between checkpoints: its directory holds the checkpoints up to the last one
-// written (step 4), and log rows past it (steps 6 and 9, written before the kill). Resuming must
-// reproduce the uninterrupted run exactly: weights, optimizer and generator state (the checkpoint
-// files byte for byte) and every train_log.csv row — including the row at step 6, whose window
-// (steps 4–6) straddles the checkpoint, so the partial window sums must travel in the checkpoint.
 TEST(RsDiffuserTraining, KilledRunResumesToTheSameFilesAndLog) {
   testing::TempDir dir;
   const data::OfflineDataset d = testing::BranchDataset(1, 20);
@@ -120,9 +95,9 @@ TEST(RsDiffuserTraining, KilledRunResumesToTheSameFilesAndLog) {
   core::WriteFileAtomic(dir / "killed" / "checkpoints" / "latest", "00000004\n");
   const TrainSummary s = TrainRsDiffuser(d, o, dir / "killed", true);
   EXPECT_EQ(s.first_step, 4);
-  const std::string straight_log = LogWithoutTimings(dir / "straight" / "train_log.csv");
+  const std::string straight_log = testing::LogWithoutTimings(dir / "straight" / "train_log.csv");
   EXPECT_EQ(std::count(straight_log.begin(), straight_log.end(), '\n'), 5) << straight_log;  // header + 4 rows
-  EXPECT_EQ(straight_log, LogWithoutTimings(dir / "killed" / "train_log.csv"));
+  EXPECT_EQ(straight_log, testing::LogWithoutTimings(dir / "killed" / "train_log.csv"));
   const auto same_file = [&](const char* file) {
     return core::ReadFile(LatestCheckpoint(dir / "straight") / file) ==
            core::ReadFile(LatestCheckpoint(dir / "killed") / file);

@@ -1,9 +1,11 @@
 #include "rsd/core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -21,6 +23,25 @@ fs::path TempSibling(const fs::path& path) {
   return dir / fmt::format(".{}.tmp-{}-{}", path.filename().string(), getpid(), counter++);
 }
 
+// Temporaries of `path` left by writers that were killed (their process no longer exists). Removed
+// before each new write of the same target, so a killed run, collection or evaluation leaves no
+// half-written file behind once it is run again.
+void RemoveStaleTemporaries(const fs::path& path) {
+  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const std::string prefix = "." + path.filename().string() + ".tmp-";
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+    if (pid <= 0 || pid == static_cast<long>(getpid())) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove_all(it->path(), ignored);
+    }
+  }
+}
+
 }  // namespace
 
 void WriteAtomic(const fs::path& path, const std::function<void(const fs::path&)>& write) {
@@ -33,6 +54,7 @@ void WriteAtomic(const fs::path& path, const std::function<void(const fs::path&)
     write(path);
     return;
   }
+  RemoveStaleTemporaries(path);
   const fs::path temp = TempSibling(path);
   try {
     write(temp);
