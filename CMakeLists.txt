@@ -13,7 +13,13 @@ option(RSD_WERROR "Treat warnings in rsd's own code as errors (CI turns this on)
 option(RSD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RSD_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (make test-asan)" OFF)
-option(RSD_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang; make fuzz)" OFF)
+option(RSD_FUZZ "Build the harnesses in fuzz/ with libFuzzer (needs clang; make fuzz); without it they replay saved inputs" OFF)
+
+if(RSD_FUZZ)
+  # Coverage for libFuzzer on all of rsd's code, and the same sanitizers as RSD_SANITIZE.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(RSD_SANITIZE)
   # -fno-sanitize-recover: the first report aborts the test, so a finding can never scroll past.
@@ -59,12 +65,13 @@ if(RSD_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-if(RSD_FUZZ)
-  add_subdirectory(fuzz)
-endif()
-
 if(RSD_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+
+# The fuzz harnesses: libFuzzer programs with RSD_FUZZ, else replay tests of their saved inputs.
+if(RSD_BUILD_TESTS OR RSD_FUZZ)
+  add_subdirectory(fuzz)
 endif()

@@ -37,6 +37,10 @@ test-asan: deps
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
 	  ctest -L fast -j $(JOBS) --output-on-failure
 
+# libFuzzer on every reader of outside input (clang; FUZZ_SECONDS per harness, default 600).
+fuzz:
+	./scripts/fuzz.sh
+
 demo: build
 	./scripts/demo.sh $(BUILD)
 

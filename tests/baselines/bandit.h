@@ -55,6 +55,10 @@ inline core::Config BanditConfig(const std::string& algo, int64_t steps) {
                 "codac.embedding=16", "codac.n_actions=4", "codac.alpha=0.01", "codac.min_z_weight=1",
                 "codac.lagrange_gap=-1"});
   }
+  if (algo == "oraac") {
+    c.Override({"oraac.trunk=64", "oraac.actor_hidden1=64", "oraac.actor_hidden2=64", "oraac.vae_hidden=64",
+                "oraac.actor_lr=1e-4", "oraac.critic_lr=1e-3"});
+  }
   return c;
 }
 

@@ -24,5 +24,28 @@ TEST(BaselinesSlow, CodacCvarMovesTowardsTheSafeArm) {
   }
 }
 
+// O-RAAC on the same bandit, 3,000 steps. Asserted: the risk-neutral actor takes the risky arm in
+// every seed, and every action stays within λ = 0.25 of the VAE's action (≈ 0 here, within ±0.1):
+// the perturbation's design. Not asserted, an open finding (issue #18's note): the CVaR_0.1 actor
+// should take the safe arm, and does not at this budget. Measured (seeds 0/1/2): CVaR +0.252 /
+// +0.247 / +0.241, mean +0.252 / +0.249 / +0.239. The IQN critic with the reference's init (head
+// U(±3e-4)) and lr learns the arm's 10 % tail of −10 only after ≈ 7,000 steps (its CVaR estimate at
+// the actor's action goes from ≈ +1 to ≈ −9 between steps 6,600 and 8,600, critic lr 3e-3), by
+// when the perturbation's tanh has saturated at +λ; at 10,000 steps the action was still +0.25.
+TEST(BaselinesSlow, OraacNeutralTakesTheRiskyArmWithinLambdaOfItsPrior) {
+  testing::TempDir dir;
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    SCOPED_TRACE(seed);
+    core::Config averse = BanditConfig("oraac", 3000);
+    core::Config neutral = BanditConfig("oraac", 3000);
+    neutral.Override("oraac.risk=mean");
+    const double a_averse = BanditAction("oraac", averse, seed, dir / ("averse" + std::to_string(seed)));
+    const double a_neutral = BanditAction("oraac", neutral, seed, dir / ("neutral" + std::to_string(seed)));
+    std::cout << "[ oraac    ] seed " << seed << ": cvar:0.1 action " << a_averse << ", mean action " << a_neutral << "\n";
+    EXPECT_GT(a_neutral, 0.0);
+    for (double a : {a_averse, a_neutral}) EXPECT_LE(std::abs(a), 0.25 + 0.1);
+  }
+}
+
 }  // namespace
 }  // namespace rsd::agents::offline

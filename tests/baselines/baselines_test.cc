@@ -92,7 +92,7 @@ TEST(Baselines, CqlKeepsOutOfDataActionsBelowTheData) {
 // optimizer behaviour and every log row (the partial log window travels in the checkpoint).
 TEST(Baselines, DeterministicAndResumeIsBitExact) {
   const data::OfflineDataset d = RiskyBandit(2, 500);
-  for (const std::string algo : {"cql", "codac"}) {
+  for (const std::string algo : {"cql", "codac", "oraac"}) {
     SCOPED_TRACE(algo);
     testing::TempDir dir;
     core::Config c = BanditConfig(algo, 10);
@@ -167,8 +167,9 @@ TEST(Baselines, EveryPresetIsValidForEveryQuality) {
       EXPECT_EQ(o.steps, pointmass ? 10000 : 50000);
     }
   }
-  EXPECT_EQ(presets, 10);  // CQL and CODAC × PointMass, Ant, hopper, halfcheetah, walker2d
+  EXPECT_EQ(presets, 15);  // CQL, CODAC and O-RAAC × PointMass, Ant, hopper, halfcheetah, walker2d
 }
 
 }  // namespace
 }  // namespace rsd::agents::offline
+

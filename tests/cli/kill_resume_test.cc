@@ -53,10 +53,11 @@ int RunToEnd(const std::string& arguments, const fs::path& log) {
 
 // Names under `dir` that a writer left behind (WriteAtomic's ".NAME.tmp-PID-N").
 std::vector<std::string> Temporaries(const fs::path& dir) {
+  // The child renames and removes files while this runs: iterate without throwing.
   std::vector<std::string> found;
-  if (!fs::exists(dir)) return found;
-  for (const auto& entry : fs::recursive_directory_iterator(dir)) {
-    if (entry.path().filename().string().find(".tmp-") != std::string::npos) found.push_back(entry.path().string());
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    if (it->path().filename().string().find(".tmp-") != std::string::npos) found.push_back(it->path().string());
   }
   return found;
 }
@@ -205,26 +206,31 @@ TEST_F(KillAndResume, KilledEvaluationLeavesEarlierResultsIntact) {
   const fs::path run = d / "eval_run";
   ASSERT_EQ(RunToEnd(TrainArguments(run, 4), d / "eval.log"), 0);
   const std::string eval = "eval --run " + run.string() + " --env risky-pointmass --steps 2 --candidates 2";
-  ASSERT_EQ(RunToEnd(eval + " --risk cvar:0.1 --episodes 2", d / "eval.log"), 0);
-  const std::string results = core::ReadFile(run / "eval" / "cvar_0.1.json");
-  const std::string report = core::ReadFile(run / "report.md");
+  // Earlier results: risk `mean`. The killed evaluations are of other risks and must not touch them.
+  ASSERT_EQ(RunToEnd(eval + " --risk mean --episodes 2", d / "eval.log"), 0);
+  const std::string earlier = core::ReadFile(run / "eval" / "mean.json");
+  const std::string earlier_episodes = core::ReadFile(run / "eval" / "mean_episodes.csv");
   for (int attempt = 0; attempt < 4; ++attempt) {
     const KillOutcome outcome =
-        StartAndKill(eval + " --risk cvar:0.1,upper:0.1 --episodes 20", d / "eval.log",
-                     attempt % 2 == 0 ? KillAt::kRandomTime : KillAt::kDuringWrite, std::chrono::milliseconds(300 * (attempt + 1)),
-                     run);
-    std::cout << "[ kill     ] eval " << (outcome.killed ? (outcome.mid_write ? "killed mid-write" : "killed") : "had finished") << "\n";
-    // Whatever the kill interrupted, every results file is whole: the old one or a complete new one.
-    for (const auto& entry : fs::directory_iterator(run / "eval")) {
-      if (entry.path().extension() == ".json") {
-        EXPECT_FALSE(nlohmann::json::parse(core::ReadFile(entry.path()), nullptr, false).is_discarded()) << entry.path();
-      }
-    }
-    if (outcome.killed && !fs::exists(run / "eval" / "upper_0.1.json")) {
-      EXPECT_EQ(core::ReadFile(run / "eval" / "cvar_0.1.json"), results) << "earlier results changed";
-      EXPECT_EQ(core::ReadFile(run / "report.md"), report);
+        StartAndKill(eval + " --risk cvar:0.1,upper:0.1 --no-reference --episodes 20", d / "eval.log",
+                     attempt % 2 == 0 ? KillAt::kRandomTime : KillAt::kDuringWrite,
+                     std::chrono::milliseconds(300 * (attempt + 1)), run);
+    std::cout << "[ kill     ] eval " << (outcome.killed ? (outcome.mid_write ? "killed mid-write" : "killed") : "had finished")
+              << "\n";
+    EXPECT_EQ(core::ReadFile(run / "eval" / "mean.json"), earlier) << "earlier results changed";
+    EXPECT_EQ(core::ReadFile(run / "eval" / "mean_episodes.csv"), earlier_episodes);
+    // Whatever the kill interrupted, every results file there is is whole.
+    for (const char* name : {"cvar_0.1.json", "upper_0.1.json"}) {
+      if (!fs::exists(run / "eval" / name)) continue;
+      const nlohmann::json j = nlohmann::json::parse(core::ReadFile(run / "eval" / name), nullptr, false);
+      ASSERT_FALSE(j.is_discarded()) << name << " is half-written";
+      EXPECT_EQ(j.at("per_seed").size(), 1U);
+      EXPECT_EQ(j.at("episodes").get<int>(), 20);
     }
   }
+  // Run again to the end: nothing the kills left remains.
+  ASSERT_EQ(RunToEnd(eval + " --risk cvar:0.1,upper:0.1 --no-reference --episodes 20", d / "eval.log"), 0);
+  EXPECT_TRUE(Temporaries(run).empty()) << Temporaries(run).front();
 }
 
 }  // namespace

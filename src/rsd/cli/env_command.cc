@@ -7,6 +7,7 @@
 #include "rsd/cli/commands.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/config.h"
+#include "rsd/core/csv_tables.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
 #include "rsd/envs/env.h"
@@ -33,22 +34,13 @@ void RunReplay(const ReplayArgs& args) {
   const envs::EnvSpec spec = env->spec();
   env->Reset(args.seed);
   if (!args.init.empty()) env->SetState(core::ParseNumbers(args.init, "--init"));  // after Reset: keeps its seed
-  std::istringstream lines(core::ReadFile(args.actions));
-  std::string line;
+  const std::vector<std::vector<double>> actions =
+      core::ParseActionRows(core::ReadFile(args.actions), spec.act_dim, args.actions, spec.name);
   std::string csv = "step";
   for (int d = 0; d < spec.obs_dim; ++d) csv += fmt::format(",obs{}", d);
   csv += ",reward,terminated,truncated,risky,penalized\n";
-  int step = 0, line_number = 0;
-  while (std::getline(lines, line)) {
-    ++line_number;
-    if (line.empty() || line[0] == '#' || (line_number == 1 && std::isalpha(static_cast<unsigned char>(line[0])))) {
-      continue;  // blank lines, comments and a header row
-    }
-    const std::vector<double> action =
-        core::ParseNumbers(line, fmt::format("{} line {}", args.actions, line_number));
-    RSD_CHECK(static_cast<int>(action.size()) == spec.act_dim,
-              "{} line {}: {} values, but {} takes {} actions per step", args.actions, line_number,
-              action.size(), spec.name, spec.act_dim);
+  int step = 0;
+  for (const std::vector<double>& action : actions) {
     const envs::StepResult r = env->Step(action);
     csv += fmt::format("{}", step++);
     for (double v : r.obs) csv += fmt::format(",{:.10g}", v);

@@ -17,6 +17,7 @@
 #include "rsd/cli/commands.h"
 #include "rsd/cli/run_dir.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/csv_tables.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
 #include "rsd/nn/runtime.h"
@@ -52,44 +53,8 @@ std::vector<float> ParseState(const std::string& text, int expected) {
 
 // Plans [P, frames, dim] (raw units) from a CSV with columns plan, frame, s0 … s{dim−1}.
 at::Tensor ReadPlansCsv(const std::string& path, int64_t frames, int64_t dim) {
-  std::istringstream lines(core::ReadFile(path));
-  std::string line;
-  RSD_CHECK(static_cast<bool>(std::getline(lines, line)), "{} is empty; expected a header plan,frame,s0,…", path);
-  const std::vector<std::string> header = core::SplitList(line);
-  const auto column = [&](const std::string& name) {
-    const auto it = std::find(header.begin(), header.end(), name);
-    RSD_CHECK(it != header.end(), "{} has no column '{}'; the header must hold plan, frame and s0 … s{}", path,
-              name, dim - 1);
-    return static_cast<size_t>(it - header.begin());
-  };
-  const size_t plan_col = column("plan"), frame_col = column("frame");
-  std::vector<size_t> state_cols;
-  for (int64_t d = 0; d < dim; ++d) state_cols.push_back(column(fmt::format("s{}", d)));
-  std::map<int64_t, std::map<int64_t, std::vector<float>>> plans;  // plan → frame → state
-  for (int line_number = 2; std::getline(lines, line); ++line_number) {
-    if (line.empty()) continue;
-    const std::vector<double> v = core::ParseNumbers(line, fmt::format("{} line {}", path, line_number));
-    RSD_CHECK(v.size() == header.size(), "{} line {}: {} values, the header has {}", path, line_number, v.size(),
-              header.size());
-    std::vector<float>& state = plans[static_cast<int64_t>(v[plan_col])][static_cast<int64_t>(v[frame_col])];
-    RSD_CHECK(state.empty(), "{} line {}: plan {} frame {} appears twice", path, line_number, v[plan_col],
-              v[frame_col]);
-    for (size_t c : state_cols) state.push_back(static_cast<float>(v[c]));
-  }
-  RSD_CHECK(!plans.empty(), "{} holds no plans", path);
-  at::Tensor out = torch::empty({static_cast<int64_t>(plans.size()), frames, dim}, torch::kFloat32);
-  int64_t p = 0;
-  for (const auto& [id, by_frame] : plans) {
-    RSD_CHECK(static_cast<int64_t>(by_frame.size()) == frames && by_frame.begin()->first == 0 &&
-                  by_frame.rbegin()->first == frames - 1,
-              "{}: plan {} has {} frames, but the model plans frames 0 … {} (horizon {})", path, id, by_frame.size(),
-              frames - 1, frames - 1);
-    for (const auto& [f, state] : by_frame) {
-      std::copy(state.begin(), state.end(), out[p][f].data_ptr<float>());
-    }
-    ++p;
-  }
-  return out;
+  core::PlanTable table = core::ParsePlanCsv(core::ReadFile(path), frames, dim, path);
+  return torch::from_blob(table.values.data(), {table.plans, frames, dim}, torch::kFloat32).clone();
 }
 
 void RunPlan(const PlanArgs& args) {

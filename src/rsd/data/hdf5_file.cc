@@ -148,8 +148,19 @@ NumericArray<T> Hdf5File::ReadNumeric(const std::string& key, hid_t memory_type)
   NumericArray<T> out;
   out.dims.resize(static_cast<size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), out.dims.data(), nullptr);
+  // The shape is the file's claim: HDF5 stores unwritten (fill-value) data in no space, so a small
+  // file may claim terabytes. Refuse what this machine's memory cannot hold before allocating it.
+  const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  double claimed = sizeof(T);
   hsize_t count = 1;
-  for (hsize_t d : out.dims) count *= d;
+  for (hsize_t d : out.dims) {
+    count *= d;
+    claimed *= static_cast<double>(d);
+  }
+  RSD_CHECK(claimed <= 0.75 * memory,
+            "dataset {}: key '{}' has shape {} ({:.1f} GB as floats), more than this machine's memory ({:.1f} GB); "
+            "the file is damaged or needs a bigger machine",
+            name_, key, fmt::join(out.dims, "x"), claimed / 1e9, memory / 1e9);
   out.values.resize(count);
   if (count == 0) return out;
   herr_t status = 0;

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <nlohmann/json.hpp>
+#include <cmath>
 
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/core/atomic_file.h"
@@ -141,6 +142,7 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
   nlohmann::json meta;
   TaskShape shape;
   ModelOptions options;
+  uintmax_t model_pt_size = 0;
   try {
     meta = nlohmann::json::parse(core::ReadFile(meta_path));
     RSD_CHECK(meta.at("format") == "rsd-rs-diffuser", "{} is not an RS-Diffuser model", meta_path.string());
@@ -152,10 +154,17 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
     shape.act_high = meta.at("act_high");
     shape.return_scale = data::ReturnScale{meta.at("return_min"), meta.at("return_max")};
     options = ModelOptionsFromJson(meta.at("model"));
+    model_pt_size = meta.at("files").at("model.pt").get<uintmax_t>();
   } catch (const nlohmann::json::exception& e) {
     RSD_FAIL("{} is damaged: {}", meta_path.string(), e.what());
   }
-  CheckFileSize(dir, "model.pt", meta.at("files").at("model.pt").get<uintmax_t>());
+  CheckModelOptions(options, meta_path.string());
+  RSD_CHECK(shape.obs_dim >= 1 && shape.obs_dim <= 100000 && shape.act_dim >= 1 && shape.act_dim <= 100000,
+            "{} is damaged: obs_dim {} and act_dim {} must lie in [1, 100000]", meta_path.string(), shape.obs_dim,
+            shape.act_dim);
+  RSD_CHECK(std::isfinite(shape.act_low) && std::isfinite(shape.act_high) && shape.act_low < shape.act_high,
+            "{} is damaged: act_low {} must be below act_high {}", meta_path.string(), shape.act_low, shape.act_high);
+  CheckFileSize(dir, "model.pt", model_pt_size);
 
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "model.pt");

@@ -67,7 +67,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   p.execute = static_cast<int>(c.GetInt("plan.execute", p.execute));
   p.fused = c.GetBool("plan.fused", p.fused);
 
-  RSD_CHECK(m.horizon >= 1, "model.horizon must be at least 1, got {}", m.horizon);
+  CheckModelOptions(m, "config");
   RSD_CHECK(t.steps >= 1, "train.steps must be positive, got {}", t.steps);
   RSD_CHECK(t.batch >= 1, "train.batch must be positive, got {}", t.batch);
   RSD_CHECK(t.lr > 0, "train.lr must be positive, got {}", t.lr);
@@ -79,6 +79,44 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
             "train.penalty_probability must lie in [0, 1], got {}", t.penalty_probability);
   RSD_CHECK(p.candidates >= 1, "plan.candidates must be at least 1, got {}", p.candidates);
   return o;
+}
+
+void CheckModelOptions(const ModelOptions& m, const std::string& where) {
+  const auto in_range = [&](const char* name, int64_t value, int64_t low, int64_t high) {
+    RSD_CHECK(value >= low && value <= high, "{}: model.{} must lie in [{}, {}], got {}", where, name, low, high, value);
+  };
+  in_range("horizon", m.horizon, 1, 4096);
+  in_range("planner_d_model", m.planner_d_model, 1, 16384);
+  in_range("planner_depth", m.planner_depth, 1, 128);
+  in_range("planner_heads", m.planner_heads, 1, 1024);
+  in_range("critic_d_model", m.critic_d_model, 1, 16384);
+  in_range("critic_depth", m.critic_depth, 1, 128);
+  in_range("critic_heads", m.critic_heads, 1, 1024);
+  in_range("quantiles", m.quantiles, 1, 4096);
+  in_range("invdyn_hidden", m.invdyn.hidden, 1, 65536);
+  in_range("invdyn_layers", m.invdyn.hidden_layers, 0, 64);
+  in_range("invdyn_diffusion_steps", m.invdyn.diffusion_steps, 1, 10000);
+  RSD_CHECK(m.planner_d_model % m.planner_heads == 0 && m.critic_d_model % m.critic_heads == 0,
+            "{}: model.planner_heads and model.critic_heads must divide their d_model ({} / {}, {} / {})", where,
+            m.planner_d_model, m.planner_heads, m.critic_d_model, m.critic_heads);
+  RSD_CHECK(m.kappa > 0 && std::isfinite(m.kappa), "{}: model.kappa must be positive, got {}", where, m.kappa);
+  RSD_CHECK(m.gamma > 0 && m.gamma <= 1, "{}: model.gamma must lie in (0, 1], got {}", where, m.gamma);
+  RSD_CHECK(m.critic_risky_head >= 0 && std::isfinite(m.critic_risky_head),
+            "{}: model.critic_risky_head must be 0 or positive, got {}", where, m.critic_risky_head);
+  RSD_CHECK(m.critic_input == "noisy" || m.critic_input == "clean", "{}: model.critic_input '{}' is unknown; use noisy or clean",
+            where, m.critic_input);
+  RSD_CHECK(m.ranking_critic == "none" || m.ranking_critic == "clean",
+            "{}: model.ranking_critic '{}' is unknown; use none or clean", where, m.ranking_critic);
+  RSD_CHECK(m.invdyn.kind == "mlp" || m.invdyn.kind == "diffusion", "{}: model.invdyn_kind '{}' is unknown; use mlp or diffusion",
+            where, m.invdyn.kind);
+  RSD_CHECK(m.schedule.kind == "linear" || m.schedule.kind == "cosine",
+            "{}: diffusion.schedule '{}' is unknown; use linear or cosine", where, m.schedule.kind);
+  RSD_CHECK(std::isfinite(m.schedule.beta_min) && std::isfinite(m.schedule.beta_max) && m.schedule.beta_min > 0 &&
+                m.schedule.beta_max >= m.schedule.beta_min,
+            "{}: diffusion.beta_min and diffusion.beta_max must satisfy 0 < beta_min ≤ beta_max, got {} and {}", where,
+            m.schedule.beta_min, m.schedule.beta_max);
+  RSD_CHECK(m.schedule.t_min > 0 && m.schedule.t_min < 1, "{}: diffusion.t_min must lie in (0, 1), got {}", where,
+            m.schedule.t_min);
 }
 
 }  // namespace rsd::agents

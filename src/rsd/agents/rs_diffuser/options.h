@@ -88,6 +88,12 @@ struct RsDiffuserOptions {
   PlanOptions plan;
 };
 
+// Checks every model option lies where a model can be built from it (positive sizes that fit in
+// memory, heads dividing widths, known kinds); `where` names the source (a config or model.json)
+// in the error. ReadRsDiffuserOptions and ReadModelFile both call it, so a damaged or hand-edited
+// model.json is an error before anything is allocated.
+void CheckModelOptions(const ModelOptions& options, const std::string& where);
+
 RsDiffuserOptions ReadRsDiffuserOptions(core::Config& config);
 
 }  // namespace rsd::agents

@@ -122,18 +122,23 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
 }
 
 
-// Returns the critic's [−1, 1] scale is fitted to when penalties are redrawn: the stored ones, the
-// penalty-free ones (the highest any draw reaches) and four draws per row, so the scale covers
-// what the critic will be trained on, not only the one draw the data holds.
-std::vector<double> ResampledScaleSample(const std::vector<double>& rtg, const data::PenaltyResampler& resampler,
-                                         uint64_t seed) {
-  std::vector<double> sample = rtg;
+// The critic's [−1, 1] return scale when penalties are redrawn, fitted to the stored returns, the
+// penalty-free ones (the highest any draw reaches) and four draws per row, so the scale covers what
+// the critic will be trained on, not only the one draw the data holds. A running min/max: a
+// 2-million-row dataset would otherwise hold 10 million returns at once just to find two numbers.
+data::ReturnScale ResampledReturnScale(const std::vector<double>& rtg, const data::PenaltyResampler& resampler,
+                                       uint64_t seed) {
+  data::ReturnScale scale = data::ReturnScale::Fit(rtg);
+  const auto widen = [&](double r) {
+    scale.min = std::min(scale.min, r);
+    scale.max = std::max(scale.max, r);
+  };
   core::Rng rng(core::DeriveSeed(seed, "return-scale"));
   for (size_t row = 0; row < rtg.size(); ++row) {
-    sample.push_back(resampler.BaseReturn(static_cast<int64_t>(row)));
-    for (int k = 0; k < 4; ++k) sample.push_back(resampler.SampleReturn(static_cast<int64_t>(row), rng));
+    widen(resampler.BaseReturn(static_cast<int64_t>(row)));
+    for (int k = 0; k < 4; ++k) widen(resampler.SampleReturn(static_cast<int64_t>(row), rng));
   }
-  return sample;
+  return scale;
 }
 
 void CheckFinite(double value, const char* name, int64_t step) {
@@ -233,7 +238,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     shape.act_dim = dataset.act_dim;
     std::tie(shape.act_low, shape.act_high) = ActionBounds(dataset);
     shape.normalizer = data::Normalizer::Fit(dataset.observations, dataset.obs_dim);
-    shape.return_scale = data::ReturnScale::Fit(resampler ? ResampledScaleSample(rtg, *resampler, to.seed) : rtg);
+    shape.return_scale = resampler ? ResampledReturnScale(rtg, *resampler, to.seed) : data::ReturnScale::Fit(rtg);
     model = std::make_unique<RsDiffuser>(options.model, std::move(shape),
                                          core::DeriveSeed(to.seed, "init"));
   }
