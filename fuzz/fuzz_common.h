@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <string>
+#include <typeinfo>
 
 #include <unistd.h>
 
@@ -23,7 +24,7 @@ void ExpectOnlyRsdErrors(Body&& body) {
     body();
   } catch (const rsd::Error&) {
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "not an rsd::Error: %s\n", e.what());
+    std::fprintf(stderr, "not an rsd::Error (%s): %s\n", typeid(e).name(), e.what());
     std::abort();
   }
 }

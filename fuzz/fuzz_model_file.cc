@@ -1,8 +1,9 @@
 // libFuzzer harness: reading a trained model (`model.json` + `model.pt`, ReadModelFile). Needs a
 // real checkpoint to start from: RSD_FUZZ_CHECKPOINT names its folder (scripts/fuzz.sh makes one).
 // Input: first byte even → the rest is model.json's text, beside the real model.pt; odd → the real
-// model.json (its recorded size updated) beside model.pt with byte patches (offset, value pairs
-// from the input), which reach LibTorch's archive reader.
+// model.json (its recorded size updated, its digest not) beside model.pt with byte patches (offset,
+// value pairs from the input): the digest check must refuse every patched file before LibTorch's
+// archive reader sees it (that reader segfaulted on one — found by this harness).
 #include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>

@@ -11,6 +11,8 @@ packages=(
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox                            # pictures in reports (optional at run time)
+  clang libclang-rt-14-dev               # make fuzz (libFuzzer); FuzzedDataProvider.h for the fuzz replay tests
+  time                                   # /usr/bin/time -v: peak memory figures (docs/RELIABILITY.md)
 )
 
 missing=()

@@ -18,17 +18,20 @@ namespace rsd::agents::offline {
 // One-step episodes from a constant state (0), a ∈ [−1, 1]: r = 1 if a ≤ 0; if a > 0, +3 w.p. 0.9
 // and −10 w.p. 0.1 (mean 1.7 > 1, CVaR_0.1 −10 < 1). Behaviour actions clip(N(0, 0.15²)), so both
 // sides are densely covered.
-inline data::OfflineDataset RiskyBandit(uint64_t seed, int rows) {
+// With `uniform_actions` the behaviour is U[−1, 1] instead: every action is in the data, so a learner
+// with no behaviour regularisation (OWCPG) is tested on its objective, not on extrapolation.
+// `loss` replaces the risky arm's −10 (a milder tail moves the Gaussian-CVaR crossover level).
+inline data::OfflineDataset RiskyBandit(uint64_t seed, int rows, bool uniform_actions = false, float loss = -10.0F) {
   core::Rng rng(seed);
   data::OfflineDataset d;
   d.obs_dim = 1;
   d.act_dim = 1;
   for (int i = 0; i < rows; ++i) {
-    const double a = std::clamp(0.15 * rng.Normal(), -1.0, 1.0);
+    const double a = uniform_actions ? rng.Uniform(-1.0, 1.0) : std::clamp(0.15 * rng.Normal(), -1.0, 1.0);
     d.observations.push_back(0.0F);
     d.next_observations.push_back(0.0F);
     d.actions.push_back(static_cast<float>(a));
-    d.rewards.push_back(a <= 0 ? 1.0F : (rng.Bernoulli(0.9) ? 3.0F : -10.0F));
+    d.rewards.push_back(a <= 0 ? 1.0F : (rng.Bernoulli(0.9) ? 3.0F : loss));
     d.terminals.push_back(1);
     d.timeouts.push_back(0);
   }
@@ -55,6 +58,7 @@ inline core::Config BanditConfig(const std::string& algo, int64_t steps) {
                 "codac.embedding=16", "codac.n_actions=4", "codac.alpha=0.01", "codac.min_z_weight=1",
                 "codac.lagrange_gap=-1"});
   }
+  if (algo == "owcpg") c.Override({"owcpg.hidden=64", "owcpg.actor_lr=1e-4", "owcpg.critic_lr=1e-3"});
   if (algo == "oraac") {
     c.Override({"oraac.trunk=64", "oraac.actor_hidden1=64", "oraac.actor_hidden2=64", "oraac.vae_hidden=64",
                 "oraac.actor_lr=1e-4", "oraac.critic_lr=1e-3"});

@@ -2,11 +2,13 @@
 // sampler's episode rules, a one-step risky bandit that separates risk-neutral from risk-averse
 // methods, CQL's conservatism on actions the data never shows, and the trainer's determinism
 // and bit-exact resume.
+#include <torch/special.h>
 #include <torch/torch.h>
 
 #include <nlohmann/json.hpp>
 
 #include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/offline/gaussian_risk.h"
 #include "rsd/agents/offline/offline_trainer.h"
 #include "rsd/agents/offline/transition_sampler.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -92,7 +94,7 @@ TEST(Baselines, CqlKeepsOutOfDataActionsBelowTheData) {
 // optimizer behaviour and every log row (the partial log window travels in the checkpoint).
 TEST(Baselines, DeterministicAndResumeIsBitExact) {
   const data::OfflineDataset d = RiskyBandit(2, 500);
-  for (const std::string algo : {"cql", "codac", "oraac"}) {
+  for (const std::string algo : {"cql", "codac", "oraac", "owcpg"}) {
     SCOPED_TRACE(algo);
     testing::TempDir dir;
     core::Config c = BanditConfig(algo, 10);
@@ -167,9 +169,59 @@ TEST(Baselines, EveryPresetIsValidForEveryQuality) {
       EXPECT_EQ(o.steps, pointmass ? 10000 : 50000);
     }
   }
-  EXPECT_EQ(presets, 15);  // CQL, CODAC and O-RAAC × PointMass, Ant, hopper, halfcheetah, walker2d
+  EXPECT_EQ(presets, 20);  // CQL, CODAC, O-RAAC and OWCPG × PointMass, Ant, hopper, halfcheetah, walker2d
 }
 
 }  // namespace
 }  // namespace rsd::agents::offline
 
+namespace rsd::agents::offline {
+namespace {
+
+// The Gaussian CVaR that OWCPG's actor maximises equals the definition, (1/α) ∫_0^α F⁻¹(u) du of
+// N(μ, σ²), integrated numerically (midpoint rule, 10^6 cells: error far below the 1e-4 tolerance).
+TEST(Baselines, GaussianCvarMatchesNumericalIntegration) {
+  const double mu = 1.3, sigma = 2.0;
+  for (double alpha : {0.01, 0.1, 0.5, 1.0}) {
+    SCOPED_TRACE(alpha);
+    const int cells = 1000000;
+    const at::Tensor u = (torch::arange(cells, torch::kFloat64) + 0.5) * (alpha / cells);
+    const double integral = (mu + sigma * torch::special::ndtri(u)).mean().item<double>();
+    const double closed = GaussianCvar(torch::full({1}, mu, torch::kFloat64), torch::full({1}, sigma * sigma, torch::kFloat64),
+                                       torch::full({1}, alpha, torch::kFloat64))
+                              .item<double>();
+    EXPECT_NEAR(closed, integral, 1e-4 * (1 + std::abs(integral)));
+  }
+  EXPECT_NEAR(GaussianCvarCoefficient(torch::full({1}, 1.0, torch::kFloat64)).item<double>(), 0.0, 1e-6);  // CVaR_1 = mean
+}
+
+// OWCPG on a risky bandit: one model, conditioned on the risk level, takes the safe arm at α = 0.1
+// and the risky one at α = 1, in each of 3 seeds. The risky arm pays +3 w.p. 0.9 and −2 w.p. 0.1
+// (mean 2.5 > 1, σ 1.5): its Gaussian CVaR_α = 2.5 − 1.5·φ(Φ⁻¹(α))/α is below the safe arm's 1
+// for α < 0.38 (−0.13 at α = 0.1), so both choices cover a wide band of the levels OWCPG trains on.
+// (With the −10 arm the crossover is α ≈ 0.92: the risky band is 8 % of the training levels.)
+// Behaviour actions cover [−1, 1]: with the usual N(0, 0.15²) behaviour OWCPG, which has no
+// behaviour regularisation, runs to a = −1 at both levels (measured: −1.000 in 3 of 3 seeds) — the
+// extrapolation BASELINES.md §4.6 expects of it, not its objective.
+TEST(Baselines, OwcpgRiskLevelPicksTheBanditArm) {
+  testing::TempDir dir;
+  for (uint64_t seed = 0; seed < 3; ++seed) {
+    SCOPED_TRACE(seed);
+    const core::Config c = BanditConfig("owcpg", 2000);
+    const data::OfflineDataset d = RiskyBandit(7, 5000, /*uniform_actions=*/true, /*loss=*/-2.0F);
+    core::Config run = c;
+    run.Override("train.seed=" + std::to_string(seed));
+    const fs::path out = dir / ("owcpg" + std::to_string(seed));
+    TrainOffline(d, "owcpg", run, ReadOfflineTrainOptions(run), out, false);
+    std::unique_ptr<OfflineAgent> agent = LoadOfflineAgent(LatestCheckpoint(out), run);
+    const double averse = agent->Act(torch::zeros({1, 1})).item<double>();
+    agent->SetRisk("mean");
+    const double neutral = agent->Act(torch::zeros({1, 1})).item<double>();
+    std::cout << "[ owcpg    ] seed " << seed << ": cvar:0.1 action " << averse << ", mean action " << neutral << "\n";
+    EXPECT_LE(averse, 0.0);
+    EXPECT_GT(neutral, 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace rsd::agents::offline

@@ -124,6 +124,24 @@ TEST(D4rlIo, WrongRank) {
   RSD_EXPECT_ERROR(LoadD4rl(dir / "k.h5"), "key 'observations' has rank 1, expected a matrix");
 }
 
+// A dataset created with a shape but never written holds no data: HDF5 reads it as fill values, so
+// a file of a few kilobytes can claim 10^12 rows. The reader must refuse it before allocating
+// (found by fuzz_dataset), not try to allocate terabytes.
+TEST(D4rlIo, ShapeLargerThanTheStoredDataIsRefusedBeforeAllocating) {
+  testing::TempDir dir;
+  {
+    Hdf5File f = Hdf5File::Create(dir / "huge.h5", "huge.h5");
+    const hsize_t dims[2] = {1000000000000ULL, 4};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t d = H5Dcreate2(f.id(), "observations", H5T_IEEE_F32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(d, 0);
+    H5Dclose(d);
+    H5Sclose(space);
+  }
+  EXPECT_LT(std::filesystem::file_size(dir / "huge.h5"), 100000U);
+  RSD_EXPECT_ERROR(LoadD4rl(dir / "huge.h5"), "key 'observations' claims shape 1000000000000x4");
+}
+
 TEST(D4rlIo, NotHdf5) {
   testing::TempDir dir;
   core::WriteFileAtomic(dir / "x.h5", "observations,actions\n1,2\n");

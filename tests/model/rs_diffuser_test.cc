@@ -421,6 +421,13 @@ TEST(RsDiffuserErrors, TruncatedOrCorruptCheckpointIsAClearError) {
   testing::TempDir dir;
   TrainRsDiffuser(testing::BranchDataset(1, 10), testing::SmallOptions(2), dir / "run", false);
   const fs::path ckpt = LatestCheckpoint(dir / "run");
+  // One byte changed, size kept: the digest in model.json catches it before LibTorch parses the file.
+  const std::string weights = core::ReadFile(ckpt / "model.pt");
+  std::string flipped = weights;
+  flipped[flipped.size() / 3] = static_cast<char>(flipped[flipped.size() / 3] ^ 0x5A);
+  core::WriteFileAtomic(ckpt / "model.pt", flipped);
+  RSD_EXPECT_ERROR(RsDiffuser::LoadWeights(ckpt), "does not match the digest");
+  core::WriteFileAtomic(ckpt / "model.pt", weights);
   fs::resize_file(ckpt / "model.pt", fs::file_size(ckpt / "model.pt") / 2);
   RSD_EXPECT_ERROR(RsDiffuser::LoadWeights(ckpt), "truncated or corrupt");
   core::WriteFileAtomic(ckpt / "model.json", "{ not json");

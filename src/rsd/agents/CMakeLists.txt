@@ -10,6 +10,6 @@ install(DIRECTORY ${PROJECT_SOURCE_DIR}/behavior/ DESTINATION share/rsd/behavior
 # The offline baselines (CQL, CODAC, …) over one shared toolkit (offline/): transition sampler,
 # networks, quantile losses, the training loop with checkpoints and resume.
 rsd_add_library(baselines
-  SOURCES offline/transition_sampler.cc offline/quantile.cc offline/networks.cc offline/conservative_penalty.cc offline/behavior_vae.cc offline/offline_trainer.cc
-          baselines/registry.cc baselines/cql/cql.cc baselines/codac/codac.cc baselines/oraac/oraac.cc
+  SOURCES offline/transition_sampler.cc offline/quantile.cc offline/networks.cc offline/conservative_penalty.cc offline/behavior_vae.cc offline/gaussian_risk.cc offline/offline_trainer.cc
+          baselines/registry.cc baselines/cql/cql.cc baselines/codac/codac.cc baselines/oraac/oraac.cc baselines/owcpg/owcpg.cc
   DEPS rsd::agents rsd::core rsd::data rsd::risk rsd::nn rsd_torch nlohmann_json::nlohmann_json)

@@ -61,9 +61,10 @@ void RunAct(const ActArgs& args) {
     std::unique_ptr<agents::offline::OfflineAgent> agent = agents::offline::LoadOfflineAgent(checkpoint, config);
     RSD_CHECK(static_cast<int64_t>(values.size()) == agent->spec().obs_dim,
               "--obs has {} values; this run's observations have {}", values.size(), agent->spec().obs_dim);
-    RSD_CHECK(args.risk.empty() || args.risk == agent->risk(),
+    RSD_CHECK(args.risk.empty() || agent->risk_conditioned() || args.risk == agent->risk(),
               "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it", algo, agent->risk(),
               args.risk);
+    if (!args.risk.empty()) agent->SetRisk(args.risk);  // risk-conditioned agents (OWCPG) act for any level
     action = agent->Act(obs);
     out["risk"] = agent->risk();
   }

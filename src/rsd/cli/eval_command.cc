@@ -144,45 +144,55 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
   for (int64_t seed : seeds) {
     agents.push_back(agents::offline::LoadOfflineAgent(agents::LatestCheckpoint(SeedDir(run, seed)), run_config));
   }
-  const std::string risk_spec = agents.front()->risk();
-  RSD_CHECK(!args.risk_given || args.risks == risk_spec,
-            "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it. Omit --risk, or train "
-            "another run with that risk", algo, risk_spec, args.risks);
+  // A risk-conditioned agent (OWCPG) acts for every level asked; the others for their own only.
+  std::vector<std::string> risks = {agents.front()->risk()};
+  if (args.risk_given) risks = core::SplitList(args.risks);
+  for (const std::string& spec : risks) {
+    RSD_CHECK(agents.front()->risk_conditioned() || spec == agents.front()->risk(),
+              "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it. Omit --risk, or train "
+              "another run with that risk", algo, agents.front()->risk(), spec);
+    for (auto& agent : agents) agent->SetRisk(spec);  // checks every spec before any work
+  }
   CheckEnvMatchesRun(args, env_config, agents.front()->spec().obs_dim, agents.front()->spec().act_dim);
   core::CreateDirectories(run / "eval");
   eval::RecordCommand(run, CommandLine());
-  std::vector<eval::EvalRun> runs;
-  std::vector<eval::EpisodeMetrics> metrics;
-  nlohmann::json per_seed = nlohmann::json::array();
-  double ms_per_decision = 0;
-  for (size_t s = 0; s < seeds.size(); ++s) {
-    runs.push_back(eval::RunEpisodes(args.env, env_config, *agents[s], args.episodes, args.eval_seed));
-    metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
-    ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
-    nlohmann::json j = eval::ToJson(metrics.back());
-    j["seed"] = seeds[s];
-    j["seconds"] = runs.back().seconds;
-    per_seed.push_back(j);
-    spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, seeds[s],
-                 metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
+  std::string table = TableHeader(seeds.size(), args.episodes);
+  for (const std::string& risk_spec : risks) {
+    for (auto& agent : agents) agent->SetRisk(risk_spec);
+    std::vector<eval::EvalRun> runs;
+    std::vector<eval::EpisodeMetrics> metrics;
+    nlohmann::json per_seed = nlohmann::json::array();
+    double ms_per_decision = 0;
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      runs.push_back(eval::RunEpisodes(args.env, env_config, *agents[s], args.episodes, args.eval_seed));
+      metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
+      ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
+      nlohmann::json j = eval::ToJson(metrics.back());
+      j["seed"] = seeds[s];
+      j["seconds"] = runs.back().seconds;
+      per_seed.push_back(j);
+      spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, seeds[s],
+                   metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
+    }
+    const eval::SeedAggregate agg = eval::Aggregate(metrics);
+    const nlohmann::json out = {{"env", args.env},
+                                {"algo", algo},
+                                {"risk", risk_spec},
+                                {"scale", 0.0},
+                                {"episodes", args.episodes},
+                                {"eval_seed", args.eval_seed},
+                                {"blas_kernel", nn::BlasKernelName()},
+                                {"inference_kernels", "libtorch"},
+                                {"per_seed", per_seed},
+                                {"aggregate", eval::ToJson(agg)},
+                                {"cost", {{"ms_per_decision", ms_per_decision}}},
+                                // The algorithm's settings, CPU-speed variants included (e.g. codac.critic = qr).
+                                {"options", run_config.Assignments(algo)},
+                                {"train_steps", run_config.GetInt("train.steps", 0)}};
+    WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
+    table += TableRow(risk_spec, 0.0, agg);
   }
-  const eval::SeedAggregate agg = eval::Aggregate(metrics);
-  const nlohmann::json out = {{"env", args.env},
-                              {"algo", algo},
-                              {"risk", risk_spec},
-                              {"scale", 0.0},
-                              {"episodes", args.episodes},
-                              {"eval_seed", args.eval_seed},
-                              {"blas_kernel", nn::BlasKernelName()},
-                              {"inference_kernels", "libtorch"},
-                              {"per_seed", per_seed},
-                              {"aggregate", eval::ToJson(agg)},
-                              {"cost", {{"ms_per_decision", ms_per_decision}}},
-                              // The algorithm's settings, CPU-speed variants included (e.g. codac.critic = qr).
-                              {"options", run_config.Assignments(algo)},
-                              {"train_steps", run_config.GetInt("train.steps", 0)}};
-  WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
-  std::cout << TableHeader(seeds.size(), args.episodes) << TableRow(risk_spec, 0.0, agg);
+  std::cout << table;
   if (!eval::GnuplotAvailable()) std::cout << "(no pictures: gnuplot is not installed)\n";
   std::cout << "report: " << eval::WriteRunReport(run).string() << "\n";
 }

@@ -4,6 +4,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -148,18 +149,24 @@ NumericArray<T> Hdf5File::ReadNumeric(const std::string& key, hid_t memory_type)
   NumericArray<T> out;
   out.dims.resize(static_cast<size_t>(rank));
   H5Sget_simple_extent_dims(space.get(), out.dims.data(), nullptr);
-  // The shape is the file's claim: HDF5 stores unwritten (fill-value) data in no space, so a small
-  // file may claim terabytes. Refuse what this machine's memory cannot hold before allocating it.
+  // The shape is the file's claim: HDF5 stores unwritten (fill-value) data in no space, so a tiny
+  // file may claim terabytes. Refuse, before allocating, a shape whose data is not in the file
+  // (more than 64× its stored bytes, compression included, beyond 64 MB) or would not fit in memory.
   const double memory = static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGESIZE));
+  const double stored = static_cast<double>(H5Dget_storage_size(dataset.get()));
   double claimed = sizeof(T);
   hsize_t count = 1;
   for (hsize_t d : out.dims) {
     count *= d;
     claimed *= static_cast<double>(d);
   }
+  RSD_CHECK(claimed <= std::max(64.0e6, 64.0 * stored),
+            "dataset {}: key '{}' claims shape {} ({:.1f} MB) but stores only {:.0f} bytes; the file is damaged or was "
+            "never completely written",
+            name_, key, fmt::join(out.dims, "x"), claimed / 1e6, stored);
   RSD_CHECK(claimed <= 0.75 * memory,
             "dataset {}: key '{}' has shape {} ({:.1f} GB as floats), more than this machine's memory ({:.1f} GB); "
-            "the file is damaged or needs a bigger machine",
+            "use a bigger machine or a subset of the file",
             name_, key, fmt::join(out.dims, "x"), claimed / 1e9, memory / 1e9);
   out.values.resize(count);
   if (count == 0) return out;

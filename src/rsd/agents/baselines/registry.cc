@@ -5,17 +5,19 @@
 #include "rsd/agents/baselines/codac/codac.h"
 #include "rsd/agents/baselines/cql/cql.h"
 #include "rsd/agents/baselines/oraac/oraac.h"
+#include "rsd/agents/baselines/owcpg/owcpg.h"
 #include "rsd/core/error.h"
 
 namespace rsd::agents::baselines {
 
-std::vector<std::string> BaselineNames() { return {"cql", "codac", "oraac"}; }
+std::vector<std::string> BaselineNames() { return {"cql", "codac", "oraac", "owcpg"}; }
 
 std::unique_ptr<offline::OfflineAgent> MakeBaseline(const std::string& algo, const offline::AgentSpec& spec,
                                                     core::Config& config, uint64_t seed) {
   if (algo == "cql") return MakeCql(spec, ReadCqlOptions(config), seed);
   if (algo == "codac") return MakeCodac(spec, ReadCodacOptions(config), seed);
   if (algo == "oraac") return MakeOraac(spec, ReadOraacOptions(config), seed);
+  if (algo == "owcpg") return MakeOwcpg(spec, ReadOwcpgOptions(config), seed);
   RSD_FAIL("algorithm '{}' is unknown; use rs-diffuser or one of the baselines: {}", algo,
            fmt::join(BaselineNames(), ", "));
 }

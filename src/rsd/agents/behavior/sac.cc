@@ -113,6 +113,11 @@ void Sac::LoadActor(const std::string& archive) {
   } catch (const c10::Error& e) {
     RSD_FAIL("behaviour policy weights do not fit this actor ({}); was it trained for another "
              "environment or sac.hidden?", e.what_without_backtrace());
+  } catch (const rsd::Error&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
+    RSD_FAIL("behaviour policy weights do not fit this actor ({}); was it trained for another "
+             "environment or sac.hidden?", e.what());
   }
 }
 

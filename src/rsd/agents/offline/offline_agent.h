@@ -43,6 +43,10 @@ class OfflineAgent : public Policy {
   // The risk measure the agent acts for (e.g. "cvar:0.1", "mean"); fixed at training time for
   // every baseline except those conditioned on a risk level.
   virtual std::string risk() const = 0;
+  // Agents conditioned on a risk level (OWCPG) act for any level they were trained on: SetRisk
+  // changes the level evaluation acts at. The others refuse (their risk is fixed at training).
+  virtual bool risk_conditioned() const { return false; }
+  virtual void SetRisk(const std::string& spec);
   const AgentSpec& spec() const { return spec_; }
 
   // Deterministic evaluation actions in environment units.

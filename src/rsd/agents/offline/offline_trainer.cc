@@ -12,6 +12,7 @@
 #include "rsd/agents/rs_diffuser/model_file.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/checksum.h"
 #include "rsd/core/error.h"
 #include "rsd/core/log.h"
 #include "rsd/core/rng.h"
@@ -61,7 +62,8 @@ void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAge
                                  {"act_low", s.act_low},
                                  {"act_high", s.act_high},
                                  {"risk", agent.risk()},
-                                 {"files", {{"agent.pt", fs::file_size(temp / "agent.pt")}}}};
+                                 {"files", {{"agent.pt", fs::file_size(temp / "agent.pt")}}},
+                                 {"digests", {{"agent.pt", core::FileDigest(temp / "agent.pt")}}}};
     core::WriteFileAtomic(temp / "agent.json", meta.dump(2) + "\n");
     nlohmann::json train = {{"step", step},
                             {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}},
@@ -100,6 +102,10 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
     agent.generator().set_state(generator_state);
   } catch (const c10::Error& e) {
     RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
+  } catch (const rsd::Error&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
+    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what());
   }
   return step;
 }
@@ -211,12 +217,18 @@ std::unique_ptr<OfflineAgent> LoadOfflineAgent(const fs::path& checkpoint, core:
     spec.act_low = meta.at("act_low").get<double>();
     spec.act_high = meta.at("act_high").get<double>();
     CheckFileSize(checkpoint, "agent.pt", meta.at("files").at("agent.pt").get<uintmax_t>());
+    CheckFileDigest(checkpoint, "agent.pt", meta);
   } catch (const nlohmann::json::exception& e) {
     RSD_FAIL("checkpoint {}: agent.json is damaged ({})", checkpoint.string(), e.what());
   }
   std::unique_ptr<OfflineAgent> agent = baselines::MakeBaseline(algo, spec, config, 0);
   LoadModules(checkpoint / "agent.pt", *agent);
   return agent;
+}
+
+void OfflineAgent::SetRisk(const std::string& spec) {
+  RSD_CHECK(spec == risk(), "this agent was trained for risk '{}' (fixed at training time); it cannot act for '{}'. "
+            "Train another run with that risk", risk(), spec);
 }
 
 at::Tensor OfflineAgent::Act(const at::Tensor& observations) {

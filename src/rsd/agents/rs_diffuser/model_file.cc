@@ -7,6 +7,7 @@
 
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/checksum.h"
 #include "rsd/core/error.h"
 
 namespace rsd::agents {
@@ -79,13 +80,19 @@ void CheckFileSize(const std::filesystem::path& dir, const std::string& name, ui
             dir.string(), name, actual, expected);
 }
 
+void CheckFileDigest(const std::filesystem::path& dir, const std::string& name, const nlohmann::json& meta) {
+  if (!meta.contains("digests") || !meta.at("digests").contains(name)) return;
+  const std::string expected = meta.at("digests").at(name).get<std::string>();
+  const std::string actual = core::FileDigest(dir / name);
+  RSD_CHECK(actual == expected,
+            "checkpoint {}: {} does not match the digest recorded beside it ({} instead of {}); the file is damaged "
+            "(use an earlier checkpoint)",
+            dir.string(), name, actual, expected);
+}
+
 void LoadArchive(torch::serialize::InputArchive& archive, const std::filesystem::path& path) {
-  try {
-    archive.load_from(path.string());
-  } catch (const c10::Error& e) {
-    RSD_FAIL("{} is not a readable LibTorch archive (corrupt or truncated?): {}", path.string(),
-             e.what_without_backtrace());
-  }
+  GuardTorchLoad(fmt::format("{} is not a readable LibTorch archive (corrupt or truncated?)", path.string()),
+                 [&] { archive.load_from(path.string()); });
 }
 
 void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key,
@@ -98,13 +105,12 @@ void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key
 void LoadModule(torch::serialize::InputArchive& archive, const std::string& key,
                 torch::nn::Module& module, const std::filesystem::path& path) {
   torch::serialize::InputArchive sub;
-  try {
-    archive.read(key, sub);
-    module.load(sub);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("model file {}: '{}' does not match this model's architecture or is damaged ({})",
-             path.string(), key, e.what_without_backtrace());
-  }
+  GuardTorchLoad(fmt::format("model file {}: '{}' does not match this model's architecture or is damaged", path.string(),
+                             key),
+                 [&] {
+                   archive.read(key, sub);
+                   module.load(sub);
+                 });
 }
 
 void WriteModelFile(const std::filesystem::path& dir, const RsDiffuser& model) {
@@ -129,7 +135,8 @@ void WriteModelFile(const std::filesystem::path& dir, const RsDiffuser& model) {
       {"return_min", s.return_scale.min},
       {"return_max", s.return_scale.max},
       {"model", ModelOptionsToJson(model.options())},
-      {"files", {{"model.pt", std::filesystem::file_size(weights)}}}};
+      {"files", {{"model.pt", std::filesystem::file_size(weights)}}},
+      {"digests", {{"model.pt", core::FileDigest(weights)}}}};
   core::WriteFileAtomic(dir / "model.json", meta.dump(2) + "\n");
 }
 
@@ -165,6 +172,11 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
   RSD_CHECK(std::isfinite(shape.act_low) && std::isfinite(shape.act_high) && shape.act_low < shape.act_high,
             "{} is damaged: act_low {} must be below act_high {}", meta_path.string(), shape.act_low, shape.act_high);
   CheckFileSize(dir, "model.pt", model_pt_size);
+  try {
+    CheckFileDigest(dir, "model.pt", meta);
+  } catch (const nlohmann::json::exception& e) {
+    RSD_FAIL("{} is damaged: {}", meta_path.string(), e.what());
+  }
 
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "model.pt");
@@ -173,8 +185,14 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
     archive.read("normalizer", normalizer);
   } catch (const c10::Error& e) {
     RSD_FAIL("model file {}: no normalizer ({})", (dir / "model.pt").string(), e.what_without_backtrace());
+  } catch (const rsd::Error&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
+    RSD_FAIL("model file {}: no normalizer ({})", (dir / "model.pt").string(), e.what());
   }
   shape.normalizer = data::Normalizer::FromTensor(normalizer);
+  RSD_CHECK(shape.normalizer.dim() == shape.obs_dim, "model file {}: the normalizer has width {}, model.json says obs_dim {}",
+            (dir / "model.pt").string(), shape.normalizer.dim(), shape.obs_dim);
   RsDiffuser model(options, shape, 0);
   LoadModule(archive, "planner", *model.planner(), dir / "model.pt");
   LoadModule(archive, "planner_ema", *model.planner_ema(), dir / "model.pt");

@@ -118,6 +118,10 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
     state.generator.set_state(generator_state);
   } catch (const c10::Error& e) {
     RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
+  } catch (const rsd::Error&) {
+    throw;
+  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
+    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what());
   }
 }
 
