@@ -43,13 +43,21 @@ target_link_libraries(rsd_test_support INTERFACE rsd::envs rsd::eval)
 rsd_add_test_binary(rsd_benchmark_tests fast
   envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc eval/rollout_test.cc)
 
-add_executable(rsd_end_to_end_test eval/end_to_end_test.cc)
-target_link_libraries(rsd_end_to_end_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
-target_compile_definitions(rsd_end_to_end_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
-                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(rsd_end_to_end_test rsd)
-add_test(NAME EndToEnd COMMAND rsd_end_to_end_test)
-set_tests_properties(EndToEnd PROPERTIES LABELS fast COST 500)
+# Tests that run the real `rsd` binary, one ctest entry per binary (their cases share fixtures
+# made once in SetUpTestSuite). COST: the long ones start first so they overlap the short ones.
+function(rsd_add_binary_test name test_name cost source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+  target_compile_definitions(${name} PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>" RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} rsd)
+  add_test(NAME ${test_name} COMMAND ${name})
+  set_tests_properties(${test_name} PROPERTIES LABELS fast COST ${cost})
+endfunction()
+
+rsd_add_binary_test(rsd_end_to_end_test EndToEnd 500 eval/end_to_end_test.cc)
+# The table of bad inputs (tests/cli/bad_inputs.txt) and SIGKILL during train, collect and eval.
+rsd_add_binary_test(rsd_bad_inputs_test BadInputs 200 cli/bad_inputs_test.cc)
+rsd_add_binary_test(rsd_kill_resume_test KillAndResume 300 cli/kill_resume_test.cc)
 
 # The offline baselines and their shared toolkit.
 rsd_add_test_binary(rsd_baselines_tests fast baselines/quantile_test.cc baselines/baselines_test.cc)
@@ -57,22 +65,3 @@ target_link_libraries(rsd_baselines_tests PRIVATE rsd::baselines)
 target_compile_definitions(rsd_baselines_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rsd_add_test_binary(rsd_baselines_slow_tests slow baselines/baselines_slow_test.cc)
 target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)
-
-# The table of bad inputs, each run through the real binary (tests/cli/bad_inputs.txt). One ctest
-# entry: the cases share one tiny dataset and run made in SetUpTestSuite.
-add_executable(rsd_bad_inputs_test cli/bad_inputs_test.cc)
-target_link_libraries(rsd_bad_inputs_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
-target_compile_definitions(rsd_bad_inputs_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
-                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(rsd_bad_inputs_test rsd)
-add_test(NAME BadInputs COMMAND rsd_bad_inputs_test)
-set_tests_properties(BadInputs PROPERTIES LABELS fast COST 200)
-
-# SIGKILL at random points and during writes, for train, collect and eval (tests/cli/kill_resume_test.cc).
-add_executable(rsd_kill_resume_test cli/kill_resume_test.cc)
-target_link_libraries(rsd_kill_resume_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
-target_compile_definitions(rsd_kill_resume_test PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>"
-                           RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(rsd_kill_resume_test rsd)
-add_test(NAME KillAndResume COMMAND rsd_kill_resume_test)
-set_tests_properties(KillAndResume PROPERTIES LABELS fast COST 300)
