@@ -12,6 +12,25 @@
 
 namespace rsd::cli {
 
+// A CLI11 check for counts (episodes, candidates, steps, plans): a whole number of at least 1. Its
+// message reads "--episodes: must be a whole number ≥ 1, got 0" (CLI11's PositiveNumber printed the
+// range up to 1.8e308).
+inline CLI::Validator AtLeastOne() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        long long value = 0;
+        size_t used = 0;
+        try {
+          value = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used != text.size() || text.empty() || value < 1) return "must be a whole number ≥ 1, got " + text;
+        return "";
+      },
+      "≥ 1");
+}
+
 class CommandRegistry {
  public:
   // Runs `action` when `command` was selected on the command line.

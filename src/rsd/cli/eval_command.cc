@@ -318,13 +318,13 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--risk", args->risks, "risk spec or comma list: cvar:0.05,cvar:0.1,var:0.1,mean,upper:0.1,none")
       ->default_val("cvar:0.1");
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
-  cmd->add_option("--episodes", args->episodes, "episodes per seed")->default_val(100)->check(CLI::PositiveNumber);
+  cmd->add_option("--episodes", args->episodes, "episodes per seed")->default_val(100)->check(AtLeastOne());
   cmd->add_option("--eval-seed", args->eval_seed, "seed of the evaluation episodes")->default_val(1000);
   cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)")
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--steps", args->steps, "sampling steps (default: preset)")->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
+  cmd->add_option("--steps", args->steps, "sampling steps (default: preset)")->check(AtLeastOne());
   cmd->add_option("--execute", args->execute, "planned actions executed per plan before replanning (default: preset)")
-      ->check(CLI::PositiveNumber);
+      ->check(AtLeastOne());
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);

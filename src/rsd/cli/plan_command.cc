@@ -140,8 +140,8 @@ void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--score", args->score, "score the plans in this CSV (plan,frame,s0,…) instead of sampling");
   cmd->add_option("--risk", args->risk, "cvar:A, upper:A, var:A, mean, wang:ETA or none")->default_val("cvar:0.1");
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
-  cmd->add_option("-n", args->count, "number of plans")->default_val(64)->check(CLI::PositiveNumber);
-  cmd->add_option("--steps", args->steps, "sampling steps (default: the run's plan.steps)")->check(CLI::PositiveNumber);
+  cmd->add_option("-n", args->count, "number of plans")->default_val(64)->check(AtLeastOne());
+  cmd->add_option("--steps", args->steps, "sampling steps (default: the run's plan.steps)")->check(AtLeastOne());
   cmd->add_option("--sampler", args->sampler, "ddim or ddpm (default: the run's plan.sampler)");
   cmd->add_option("--sample-seed", args->sample_seed, "seed of the sampling noise")->default_val(0);
   cmd->add_option("--out", args->out, "write every plan to this CSV");

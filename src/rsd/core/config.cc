@@ -97,6 +97,11 @@ std::string TypeName(const toml::node& node) {
   }
 }
 
+// "an integer", "a string": for messages.
+std::string WithArticle(const std::string& noun) {
+  return (noun.find_first_of("aeiou") == 0 ? "an " : "a ") + noun;
+}
+
 // A value may replace one of the same type; an integer may also replace a float.
 bool CanReplace(const toml::node& existing, const toml::node& value) {
   return existing.type() == value.type() || (existing.is_floating_point() && value.is_integer());
@@ -163,8 +168,8 @@ void Config::Override(std::string_view assignment) {
   toml::table& parent = ParentTable(state_->given, parts, key);
   if (const toml::node* existing = parent.get(parts.back())) {
     RSD_CHECK(CanReplace(*existing, value),
-              "--set {}: the config has a {} there, but '{}' is a {}", key, TypeName(*existing),
-              value_text, TypeName(value));
+              "--set {}: the config has {} there, but '{}' is {}", key, WithArticle(TypeName(*existing)),
+              value_text, WithArticle(TypeName(value)));
   }
   parent.insert_or_assign(parts.back(), std::move(value));
   state_->from_set.insert(key);
