@@ -91,7 +91,7 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
   LoadModules(dir / "agent.pt", agent);
   torch::serialize::InputArchive state;
   LoadArchive(state, dir / "train_state.pt");
-  try {
+  GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
     for (const auto& [name, opt] : agent.Optimizers()) {
       torch::serialize::InputArchive sub;
       state.read(name, sub);
@@ -100,13 +100,7 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
     at::Tensor generator_state;
     state.read("generator", generator_state);
     agent.generator().set_state(generator_state);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
-  } catch (const rsd::Error&) {
-    throw;
-  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
-    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what());
-  }
+  });
   return step;
 }
 

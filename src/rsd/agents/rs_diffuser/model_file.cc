@@ -181,15 +181,9 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "model.pt");
   at::Tensor normalizer;
-  try {
+  GuardTorchLoad(fmt::format("model file {}: no normalizer", (dir / "model.pt").string()), [&] {
     archive.read("normalizer", normalizer);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("model file {}: no normalizer ({})", (dir / "model.pt").string(), e.what_without_backtrace());
-  } catch (const rsd::Error&) {
-    throw;
-  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
-    RSD_FAIL("model file {}: no normalizer ({})", (dir / "model.pt").string(), e.what());
-  }
+  });
   shape.normalizer = data::Normalizer::FromTensor(normalizer);
   RSD_CHECK(shape.normalizer.dim() == shape.obs_dim, "model file {}: the normalizer has width {}, model.json says obs_dim {}",
             (dir / "model.pt").string(), shape.normalizer.dim(), shape.obs_dim);

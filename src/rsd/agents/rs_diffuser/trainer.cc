@@ -103,7 +103,7 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
   }
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "train_state.pt");
-  try {
+  GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
     const auto load_opt = [&](const char* key, torch::optim::Adam& opt) {
       torch::serialize::InputArchive sub;
       archive.read(key, sub);
@@ -116,13 +116,7 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
     at::Tensor generator_state;
     archive.read("generator", generator_state);
     state.generator.set_state(generator_state);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what_without_backtrace());
-  } catch (const rsd::Error&) {
-    throw;
-  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
-    RSD_FAIL("checkpoint {}: train_state.pt is damaged ({})", dir.string(), e.what());
-  }
+  });
 }
 
 
