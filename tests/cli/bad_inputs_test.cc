@@ -149,13 +149,16 @@ class BadInputs : public ::testing::TestWithParam<BadInputCase> {
 
     // Checkpoints: cut in half, replaced by another file, and a model.json from something else.
     const fs::path checkpoint = fs::path("seed_0") / "checkpoints" / "00000003";
-    for (const char* copy : {"run_truncated", "run_foreign", "run_bad_json"}) {
+    for (const char* copy : {"run_truncated", "run_foreign", "run_bad_json", "run_damaged_state"}) {
       fs::copy(d / "run", d / copy, fs::copy_options::recursive);
     }
     const std::string weights = core::ReadFile(d / "run" / checkpoint / "model.pt");
     core::WriteFileAtomic(d / "run_truncated" / checkpoint / "model.pt", weights.substr(0, weights.size() / 2));
     fs::copy_file(d / "pm.h5", d / "run_foreign" / checkpoint / "model.pt", fs::copy_options::overwrite_existing);
     core::WriteFileAtomic(d / "run_bad_json" / checkpoint / "model.json", "{\"format\": \"keras\", \"layers\": []}\n");
+    std::string optimizer_state = core::ReadFile(d / "run" / checkpoint / "train_state.pt");
+    optimizer_state[optimizer_state.size() / 2] ^= 0x5a;  // same size: only the digest can tell
+    core::WriteFileAtomic(d / "run_damaged_state" / checkpoint / "train_state.pt", optimizer_state);
 
     core::WriteFileAtomic(d / "typo.toml", "[train]\nsetps = 3\n");
     core::WriteFileAtomic(d / "string_steps.toml", "[train]\nsteps = \"many\"\n");

@@ -120,7 +120,8 @@ std::string Latest(const fs::path& seed_dir) {
 
 nlohmann::json StateWithoutSizes(const fs::path& seed_dir) {
   nlohmann::json state = nlohmann::json::parse(core::ReadFile(fs::path(Latest(seed_dir)) / "train_state.json"));
-  state.erase("files");  // byte sizes of train_state.pt, whose map order LibTorch does not fix
+  state.erase("files");    // byte sizes of train_state.pt, whose map order LibTorch does not fix
+  state.erase("digests");  // of the same bytes
   return state;
 }
 

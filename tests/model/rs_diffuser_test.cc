@@ -110,6 +110,7 @@ TEST(RsDiffuserTraining, KilledRunResumesToTheSameFilesAndLog) {
   const auto state_without_sizes = [&](const char* run) {
     nlohmann::json meta = nlohmann::json::parse(core::ReadFile(LatestCheckpoint(dir / run) / "train_state.json"));
     meta.erase("files");
+    meta.erase("digests");  // of the same bytes
     return meta;
   };
   EXPECT_EQ(state_without_sizes("straight"), state_without_sizes("killed"));

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/guard_torch_load.h"
 #include "rsd/nn/ema.h"
 #include "rsd/nn/mlp.h"
 
@@ -108,17 +109,9 @@ std::string Sac::SaveActor() const {
 
 void Sac::LoadActor(const std::string& archive) {
   std::istringstream in(archive);
-  try {
-    torch::load(nets_->actor, in);
-  } catch (const c10::Error& e) {
-    RSD_FAIL("behaviour policy weights do not fit this actor ({}); was it trained for another "
-             "environment or sac.hidden?", e.what_without_backtrace());
-  } catch (const rsd::Error&) {
-    throw;
-  } catch (const std::exception& e) {  // e.g. torch::jit::ErrorReport from a damaged archive
-    RSD_FAIL("behaviour policy weights do not fit this actor ({}); was it trained for another "
-             "environment or sac.hidden?", e.what());
-  }
+  nn::GuardTorchLoad("behaviour policy weights do not fit this actor; was it trained for another environment or "
+                     "sac.hidden?",
+                     [&] { torch::load(nets_->actor, in); });
 }
 
 at::Tensor Sac::ActBatch(const at::Tensor& obs, bool deterministic) {

@@ -67,6 +67,7 @@ void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAge
     core::WriteFileAtomic(temp / "agent.json", meta.dump(2) + "\n");
     nlohmann::json train = {{"step", step},
                             {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}},
+                            {"digests", {{"train_state.pt", core::FileDigest(temp / "train_state.pt")}}},
                             {"log_window", {{"sums", window.sums}, {"steps", window.steps}}}};
     for (uint64_t word : sampler_rng.State()) train["sampler_rng"].push_back(std::to_string(word));
     core::WriteFileAtomic(temp / "train_state.json", train.dump(2) + "\n");
@@ -79,6 +80,8 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
   try {
     const nlohmann::json meta = nlohmann::json::parse(core::ReadFile(dir / "train_state.json"));
     CheckFileSize(dir, "train_state.pt", meta.at("files").at("train_state.pt").get<uintmax_t>());
+    // LibTorch can crash on a damaged archive of the right size (fuzz_model_file found it for model.pt).
+    CheckFileDigest(dir, "train_state.pt", meta);
     step = meta.at("step").get<int64_t>();
     std::array<uint64_t, 4> words{};
     for (size_t i = 0; i < 4; ++i) words[i] = std::stoull(meta.at("sampler_rng").at(i).get<std::string>());
@@ -91,7 +94,7 @@ int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& samp
   LoadModules(dir / "agent.pt", agent);
   torch::serialize::InputArchive state;
   LoadArchive(state, dir / "train_state.pt");
-  GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
+  nn::GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
     for (const auto& [name, opt] : agent.Optimizers()) {
       torch::serialize::InputArchive sub;
       state.read(name, sub);

@@ -91,7 +91,7 @@ void CheckFileDigest(const std::filesystem::path& dir, const std::string& name, 
 }
 
 void LoadArchive(torch::serialize::InputArchive& archive, const std::filesystem::path& path) {
-  GuardTorchLoad(fmt::format("{} is not a readable LibTorch archive (corrupt or truncated?)", path.string()),
+  nn::GuardTorchLoad(fmt::format("{} is not a readable LibTorch archive (corrupt or truncated?)", path.string()),
                  [&] { archive.load_from(path.string()); });
 }
 
@@ -105,7 +105,7 @@ void SaveModule(torch::serialize::OutputArchive& archive, const std::string& key
 void LoadModule(torch::serialize::InputArchive& archive, const std::string& key,
                 torch::nn::Module& module, const std::filesystem::path& path) {
   torch::serialize::InputArchive sub;
-  GuardTorchLoad(fmt::format("model file {}: '{}' does not match this model's architecture or is damaged", path.string(),
+  nn::GuardTorchLoad(fmt::format("model file {}: '{}' does not match this model's architecture or is damaged", path.string(),
                              key),
                  [&] {
                    archive.read(key, sub);
@@ -181,7 +181,7 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "model.pt");
   at::Tensor normalizer;
-  GuardTorchLoad(fmt::format("model file {}: no normalizer", (dir / "model.pt").string()), [&] {
+  nn::GuardTorchLoad(fmt::format("model file {}: no normalizer", (dir / "model.pt").string()), [&] {
     archive.read("normalizer", normalizer);
   });
   shape.normalizer = data::Normalizer::FromTensor(normalizer);

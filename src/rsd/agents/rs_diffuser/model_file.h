@@ -6,10 +6,10 @@
 //   rsd::agents::RsDiffuser again = rsd::agents::ReadModelFile(dir);
 #pragma once
 
-#include <c10/util/Exception.h>
 #include <nlohmann/json.hpp>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/guard_torch_load.h"
 
 #include <torch/nn/module.h>
 #include <torch/serialize/input-archive.h>
@@ -32,23 +32,6 @@ void CheckFileSize(const std::filesystem::path& dir, const std::string& name, ui
 // Checks `dir/name` against the digest `meta["digests"][name]` records (core/checksum.h); a file
 // written before digests existed has none and is not checked.
 void CheckFileDigest(const std::filesystem::path& dir, const std::string& name, const nlohmann::json& meta);
-
-// Runs a LibTorch load; whatever a damaged archive makes LibTorch throw (c10::Error,
-// torch::jit::ErrorReport from its type table, std::bad_alloc, …) becomes an rsd::Error that starts
-// with `what` (found by fuzz_model_file: a patched model.pt raised a jit ErrorReport). rsd::Error
-// itself passes through.
-template <typename Load>
-void GuardTorchLoad(const std::string& what, Load&& load) {
-  try {
-    load();
-  } catch (const rsd::Error&) {
-    throw;
-  } catch (const c10::Error& e) {
-    RSD_FAIL("{} ({})", what, e.what_without_backtrace());
-  } catch (const std::exception& e) {
-    RSD_FAIL("{} ({})", what, e.what());
-  }
-}
 
 // Wraps a LibTorch load so a corrupt archive becomes an rsd::Error naming the file.
 void LoadArchive(torch::serialize::InputArchive& archive, const std::filesystem::path& path);

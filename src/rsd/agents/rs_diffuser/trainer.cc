@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "rsd/agents/rs_diffuser/model_file.h"
+#include "rsd/core/checksum.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
@@ -74,7 +75,8 @@ void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState
     archive.write("generator", state.generator.get_state());
     archive.save_to((temp / "train_state.pt").string());
     nlohmann::json meta = {{"step", state.step},
-                           {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}}};
+                           {"files", {{"train_state.pt", fs::file_size(temp / "train_state.pt")}}},
+                           {"digests", {{"train_state.pt", core::FileDigest(temp / "train_state.pt")}}}};
     for (uint64_t word : state.sampler->rng().State()) meta["sampler_rng"].push_back(std::to_string(word));
     const TrainState::LogWindow& w = state.window;  // JSON numbers keep doubles exactly (17 digits)
     meta["log_window"] = {{"planner", w.planner}, {"critic", w.critic}, {"invdyn", w.invdyn},
@@ -89,6 +91,8 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
   try {
     meta = nlohmann::json::parse(core::ReadFile(dir / "train_state.json"));
     CheckFileSize(dir, "train_state.pt", meta.at("files").at("train_state.pt").get<uintmax_t>());
+    // LibTorch can crash on a damaged archive of the right size (fuzz_model_file found it for model.pt).
+    CheckFileDigest(dir, "train_state.pt", meta);
     state.step = meta.at("step");
     std::array<uint64_t, 4> words{};
     for (size_t i = 0; i < 4; ++i) words[i] = std::stoull(meta.at("sampler_rng").at(i).get<std::string>());
@@ -103,7 +107,7 @@ void LoadTrainState(const fs::path& dir, TrainState& state) {
   }
   torch::serialize::InputArchive archive;
   LoadArchive(archive, dir / "train_state.pt");
-  GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
+  nn::GuardTorchLoad(fmt::format("checkpoint {}: train_state.pt is damaged", dir.string()), [&] {
     const auto load_opt = [&](const char* key, torch::optim::Adam& opt) {
       torch::serialize::InputArchive sub;
       archive.read(key, sub);
