@@ -104,7 +104,8 @@ class KillAndResume : public ::testing::Test {
            "/configs/pointmass_cpu.toml --out " + out.string() + " --seeds 0 --resume" +
            " --set train.steps=" + std::to_string(steps) +
            " --set train.batch=16 --set model.horizon=8 --set model.planner_d_model=32 --set model.critic_d_model=32"
-           " --set train.checkpoint_every=1 --set train.log_every=2 --set model.ranking_critic=clean";
+           " --set train.checkpoint_every=1 --set train.log_every=2 --set model.ranking_critic=clean"
+           " --set train.resample_penalties=true";  // the penalty redraws' stream must resume too
   }
 
   static testing::TempDir* dir_;
