@@ -129,7 +129,15 @@ TEST(EndToEnd, BaselinesTrainEvalAct) {
     ASSERT_EQ(n, 4);
     EXPECT_NEAR(e.at("per_seed").at(s).at("mean").get<double>(), sum / n, 1e-4 * (1 + std::abs(sum / n)));
   }
+  EXPECT_EQ(e.at("checkpoint_steps"), nlohmann::json({8, 8}));
   EXPECT_NE(core::ReadFile(dir / "cql/report.md").find("| paper cql |"), std::string::npos);
+  // An earlier checkpoint (a learning-curve point) is evaluated into its own folder; the final
+  // figures stay as they were.
+  const std::string final_json = core::ReadFile(dir / "cql/eval/mean.json");
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 4 --checkpoint 3"), 0);
+  const nlohmann::json early = nlohmann::json::parse(core::ReadFile(dir / "cql/eval/step_00000003/mean.json"));
+  EXPECT_EQ(early.at("checkpoint_steps"), nlohmann::json({3, 3}));
+  EXPECT_EQ(core::ReadFile(dir / "cql/eval/mean.json"), final_json);
   std::string out;
   ASSERT_EQ(RunRsdCapturing(rsd + " act --run " + d + "/cql --obs 0.8,0.8,0.1,0.1", dir / "act.log", out), 0);
   const nlohmann::json act = nlohmann::json::parse(out);

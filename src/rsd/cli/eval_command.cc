@@ -49,7 +49,14 @@ struct EvalArgs {
   int threads = 1;
   std::string kernels;  // "" : the preset's plan.fused; fused | libtorch
   std::string rank_with;  // another run whose seed-S critic ranks seed S's candidates
+  int64_t checkpoint = 0;  // 0: each seed's latest checkpoint; else the one saved at that step
 };
+
+// Where one evaluation's files go: eval/ for the latest checkpoints (the run's result), a folder
+// per step for an earlier one, so a learning curve never overwrites the final figures.
+fs::path EvalDir(const fs::path& run, const EvalArgs& args) {
+  return args.checkpoint == 0 ? run / "eval" : run / "eval" / fmt::format("step_{:08d}", args.checkpoint);
+}
 
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
                       const std::vector<eval::EvalRun>& runs) {
@@ -69,11 +76,12 @@ void WriteEvalOutputs(const fs::path& run, const EvalArgs& args, core::Config& e
                       const std::vector<int64_t>& seeds, const std::vector<eval::EvalRun>& runs,
                       const nlohmann::json& out) {
   const std::string stem = eval::RiskFileStem(risk_spec);
-  core::WriteFileAtomic(run / "eval" / (stem + ".json"), out.dump(2) + "\n");
-  WriteEpisodesCsv(run / "eval" / (stem + "_episodes.csv"), seeds, runs);
+  const fs::path dir = EvalDir(run, args);
+  core::WriteFileAtomic(dir / (stem + ".json"), out.dump(2) + "\n");
+  WriteEpisodesCsv(dir / (stem + "_episodes.csv"), seeds, runs);
   if (args.env == "risky-pointmass") {
     envs::PointMassOptions pm = envs::ReadPointMassOptions(env_config);
-    eval::PlotPaths(run / "eval" / (stem + "_paths.png"), runs.front().episodes,
+    eval::PlotPaths(dir / (stem + "_paths.png"), runs.front().episodes,
                     eval::ArenaDrawing{pm.disk_x, pm.disk_y, pm.disk_radius, pm.goal_x, pm.goal_y},
                     fmt::format("{} (seed {}), {} episodes", risk_spec, seeds.front(), args.episodes));
   }
@@ -81,7 +89,7 @@ void WriteEvalOutputs(const fs::path& run, const EvalArgs& args, core::Config& e
   for (const auto& r : runs) {
     for (const auto& e : r.episodes) returns.push_back(e.episode_return);
   }
-  eval::PlotReturnHistogram(run / "eval" / (stem + "_returns.png"), returns,
+  eval::PlotReturnHistogram(dir / (stem + "_returns.png"), returns,
                             fmt::format("episode returns under {} (all seeds)", risk_spec));
 }
 
@@ -141,8 +149,11 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
             "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
             "{} has none", algo);
   std::vector<std::unique_ptr<agents::offline::OfflineAgent>> agents;
+  std::vector<int64_t> steps;  // the training step of each seed's checkpoint
   for (int64_t seed : seeds) {
-    agents.push_back(agents::offline::LoadOfflineAgent(agents::LatestCheckpoint(SeedDir(run, seed)), run_config));
+    const fs::path checkpoint = SeedCheckpoint(run, seed, args.checkpoint);
+    steps.push_back(CheckpointStep(checkpoint));
+    agents.push_back(agents::offline::LoadOfflineAgent(checkpoint, run_config));
   }
   // A risk-conditioned agent (OWCPG) acts for every level asked; the others for their own only.
   std::vector<std::string> risks = {agents.front()->risk()};
@@ -154,7 +165,7 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
     for (auto& agent : agents) agent->SetRisk(spec);  // checks every spec before any work
   }
   CheckEnvMatchesRun(args, env_config, agents.front()->spec().obs_dim, agents.front()->spec().act_dim);
-  core::CreateDirectories(run / "eval");
+  core::CreateDirectories(EvalDir(run, args));
   eval::RecordCommand(run, CommandLine());
   std::string table = TableHeader(seeds.size(), args.episodes);
   for (const std::string& risk_spec : risks) {
@@ -188,7 +199,8 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
                                 {"cost", {{"ms_per_decision", ms_per_decision}}},
                                 // The algorithm's settings, CPU-speed variants included (e.g. codac.critic = qr).
                                 {"options", run_config.Assignments(algo)},
-                                {"train_steps", run_config.GetInt("train.steps", 0)}};
+                                {"train_steps", run_config.GetInt("train.steps", 0)},
+                                {"checkpoint_steps", steps}};
     WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
     table += TableRow(risk_spec, 0.0, agg);
   }
@@ -218,7 +230,12 @@ void RunEval(const EvalArgs& args) {
     risks.push_back("none");  // unguided sampling, for reference
   }
   std::vector<agents::RsDiffuser> models;
-  for (int64_t seed : seeds) models.push_back(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(SeedDir(run, seed))));
+  std::vector<int64_t> steps;  // the training step of each seed's checkpoint
+  for (int64_t seed : seeds) {
+    const fs::path checkpoint = SeedCheckpoint(run, seed, args.checkpoint);
+    steps.push_back(CheckpointStep(checkpoint));
+    models.push_back(agents::RsDiffuser::LoadWeights(checkpoint));
+  }
   agents::ModelOptions ranking_options = models.front().options();
   if (!args.rank_with.empty()) {
     for (size_t s = 0; s < seeds.size(); ++s) {
@@ -237,7 +254,7 @@ void RunEval(const EvalArgs& args) {
                                        : fmt::format("guiding critic ({} plans)", ranking_options.critic_input);
   CheckEnvMatchesRun(args, env_config, models.front().shape().obs_dim, models.front().shape().act_dim);
 
-  core::CreateDirectories(run / "eval");
+  core::CreateDirectories(EvalDir(run, args));
   eval::RecordCommand(run, CommandLine());
   std::string table = TableHeader(seeds.size(), args.episodes);
   for (const std::string& risk_spec : risks) {
@@ -289,6 +306,8 @@ void RunEval(const EvalArgs& args) {
         {"execute", options.execute},
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
+        {"train_steps", run_config.GetInt("train.steps", 0)},
+        {"checkpoint_steps", steps},
         // Results repeat bit for bit on the same machine with the same BLAS kernels.
         {"blas_kernel", nn::BlasKernelName()},
         {"inference_kernels", options.fused ? std::string("fused-") + nn::PackedKernelName(nn::ActivePackedKernel())
@@ -327,6 +346,10 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
       ->check(AtLeastOne());
   cmd->add_option("--set", args->sets, "environment setting env.key=value (repeatable)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
+  cmd->add_option("--checkpoint", args->checkpoint,
+                  "evaluate the checkpoint saved at this training step (default: each seed's latest); files go to "
+                  "eval/step_<step>/")
+      ->check(AtLeastOne());
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
   cmd->add_option("--kernels", args->kernels,
                   "planning kernels: fused (rsd's packed kernels) or libtorch (the modules); default: plan.fused")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
 
@@ -25,6 +26,34 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
             run.string());
   std::sort(seeds.begin(), seeds.end());
   return seeds;
+}
+
+fs::path SeedCheckpoint(const fs::path& run, int64_t seed, int64_t step) {
+  const fs::path seed_dir = SeedDir(run, seed);
+  if (step == 0) return agents::LatestCheckpoint(seed_dir);
+  const fs::path checkpoint = seed_dir / "checkpoints" / fmt::format("{:08d}", step);
+  if (fs::is_directory(checkpoint)) return checkpoint;
+  std::vector<int64_t> steps;
+  if (fs::is_directory(seed_dir / "checkpoints")) {
+    for (const auto& entry : fs::directory_iterator(seed_dir / "checkpoints")) {
+      const std::string name = entry.path().filename().string();
+      if (entry.is_directory() && !name.empty() && std::all_of(name.begin(), name.end(), ::isdigit)) {
+        steps.push_back(std::stoll(name));
+      }
+    }
+  }
+  std::sort(steps.begin(), steps.end());
+  const std::string have = steps.empty() ? std::string("none") : fmt::format("{}", fmt::join(steps, ", "));
+  RSD_FAIL("--checkpoint {}: {} has no checkpoint at that step (it has {}); pick one of those or omit "
+           "--checkpoint for the latest",
+           step, seed_dir.string(), have);
+}
+
+int64_t CheckpointStep(const fs::path& checkpoint) {
+  const std::string name = checkpoint.filename().string();
+  RSD_CHECK(!name.empty() && std::all_of(name.begin(), name.end(), ::isdigit),
+            "{} is not a checkpoint folder (its name must be the step)", checkpoint.string());
+  return std::stoll(name);
 }
 
 std::vector<int64_t> ParseSeedList(const std::string& text) {

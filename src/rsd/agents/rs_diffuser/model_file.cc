@@ -76,7 +76,8 @@ void CheckFileSize(const std::filesystem::path& dir, const std::string& name, ui
   const uintmax_t actual = std::filesystem::file_size(path);
   RSD_CHECK(actual == expected,
             "checkpoint {}: {} has {} bytes but {} were written; the file is truncated or corrupt "
-            "(use an earlier checkpoint)",
+            "(use an earlier one: `rsd eval --checkpoint STEP`, or write its name into "
+            "checkpoints/latest to resume from it)",
             dir.string(), name, actual, expected);
 }
 
@@ -86,7 +87,8 @@ void CheckFileDigest(const std::filesystem::path& dir, const std::string& name, 
   const std::string actual = core::FileDigest(dir / name);
   RSD_CHECK(actual == expected,
             "checkpoint {}: {} does not match the digest recorded beside it ({} instead of {}); the file is damaged "
-            "(use an earlier checkpoint)",
+            "(use an earlier one: `rsd eval --checkpoint STEP`, or write its name into "
+            "checkpoints/latest to resume from it)",
             dir.string(), name, actual, expected);
 }
 
