@@ -8,6 +8,12 @@ import json
 import sys
 
 
+def steps(e):
+    """The training step the evaluated checkpoints hold (an earlier one with `rsd eval --checkpoint`)."""
+    done = set(e.get("checkpoint_steps", []))
+    return str(done.pop()) if len(done) == 1 else str(e.get("train_steps", ""))
+
+
 def cell(a, key, scale=1.0):
     return f"{a[key]['mean'] * scale:.2f} ± {a[key]['std'] * scale:.2f}"
 
@@ -17,6 +23,6 @@ print("|---|---|---|---|---|---|---|---|---|---|")
 for path in sys.argv[1:]:
     e = json.load(open(path))
     a = e["aggregate"]
-    print(f"| {e.get('algo', 'rs-diffuser')} | `{e['risk']}` | {e.get('train_steps', '')} | {a['seeds']} | "
+    print(f"| {e.get('algo', 'rs-diffuser')} | `{e['risk']}` | {steps(e)} | {a['seeds']} | "
           f"{cell(a, 'mean')} | {cell(a, 'median')} | {cell(a, 'cvar_0.1')} | {cell(a, 'violations')} | "
           f"{cell(a, 'violations', 100.0)} | {cell(a, 'goal_reached')} |")
