@@ -58,6 +58,20 @@ fs::path EvalDir(const fs::path& run, const EvalArgs& args) {
   return args.checkpoint == 0 ? run / "eval" : run / "eval" / fmt::format("step_{:08d}", args.checkpoint);
 }
 
+// Each seed's checkpoint to evaluate (--checkpoint, else the latest) and the training step it holds.
+struct SeedCheckpoints {
+  std::vector<fs::path> dirs;
+  std::vector<int64_t> steps;
+};
+SeedCheckpoints CheckpointsToEvaluate(const fs::path& run, const std::vector<int64_t>& seeds, const EvalArgs& args) {
+  SeedCheckpoints c;
+  for (int64_t seed : seeds) {
+    c.dirs.push_back(SeedCheckpoint(run, seed, args.checkpoint));
+    c.steps.push_back(CheckpointStep(c.dirs.back()));
+  }
+  return c;
+}
+
 void WriteEpisodesCsv(const fs::path& path, const std::vector<int64_t>& seeds,
                       const std::vector<eval::EvalRun>& runs) {
   std::string csv = "seed,episode,return,length,violations,penalties,terminated,reached_goal\n";
@@ -149,12 +163,8 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
             "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
             "{} has none", algo);
   std::vector<std::unique_ptr<agents::offline::OfflineAgent>> agents;
-  std::vector<int64_t> steps;  // the training step of each seed's checkpoint
-  for (int64_t seed : seeds) {
-    const fs::path checkpoint = SeedCheckpoint(run, seed, args.checkpoint);
-    steps.push_back(CheckpointStep(checkpoint));
-    agents.push_back(agents::offline::LoadOfflineAgent(checkpoint, run_config));
-  }
+  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args);
+  for (const fs::path& dir : checkpoints.dirs) agents.push_back(agents::offline::LoadOfflineAgent(dir, run_config));
   // A risk-conditioned agent (OWCPG) acts for every level asked; the others for their own only.
   std::vector<std::string> risks = {agents.front()->risk()};
   if (args.risk_given) risks = core::SplitList(args.risks);
@@ -200,7 +210,7 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
                                 // The algorithm's settings, CPU-speed variants included (e.g. codac.critic = qr).
                                 {"options", run_config.Assignments(algo)},
                                 {"train_steps", run_config.GetInt("train.steps", 0)},
-                                {"checkpoint_steps", steps}};
+                                {"checkpoint_steps", checkpoints.steps}};
     WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
     table += TableRow(risk_spec, 0.0, agg);
   }
@@ -230,12 +240,8 @@ void RunEval(const EvalArgs& args) {
     risks.push_back("none");  // unguided sampling, for reference
   }
   std::vector<agents::RsDiffuser> models;
-  std::vector<int64_t> steps;  // the training step of each seed's checkpoint
-  for (int64_t seed : seeds) {
-    const fs::path checkpoint = SeedCheckpoint(run, seed, args.checkpoint);
-    steps.push_back(CheckpointStep(checkpoint));
-    models.push_back(agents::RsDiffuser::LoadWeights(checkpoint));
-  }
+  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args);
+  for (const fs::path& dir : checkpoints.dirs) models.push_back(agents::RsDiffuser::LoadWeights(dir));
   agents::ModelOptions ranking_options = models.front().options();
   if (!args.rank_with.empty()) {
     for (size_t s = 0; s < seeds.size(); ++s) {
@@ -307,7 +313,7 @@ void RunEval(const EvalArgs& args) {
         {"episodes", args.episodes},
         {"eval_seed", args.eval_seed},
         {"train_steps", run_config.GetInt("train.steps", 0)},
-        {"checkpoint_steps", steps},
+        {"checkpoint_steps", checkpoints.steps},
         // Results repeat bit for bit on the same machine with the same BLAS kernels.
         {"blas_kernel", nn::BlasKernelName()},
         {"inference_kernels", options.fused ? std::string("fused-") + nn::PackedKernelName(nn::ActivePackedKernel())
