@@ -1,5 +1,5 @@
 rsd_add_library(agents
-  SOURCES rs_diffuser/options.cc rs_diffuser/rs_diffuser.cc rs_diffuser/model_file.cc
+  SOURCES checkpoint_layout.cc rs_diffuser/options.cc rs_diffuser/rs_diffuser.cc rs_diffuser/model_file.cc
           rs_diffuser/trainer.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc
   DEPS rsd::core rsd::data rsd::envs rsd::risk rsd::nn rsd::diffusion rsd::critic rsd::dynamics rsd_torch
        nlohmann_json::nlohmann_json)

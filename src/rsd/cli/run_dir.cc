@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
 
@@ -18,7 +18,7 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
   for (const auto& entry : fs::directory_iterator(run)) {
     const std::string name = entry.path().filename().string();
     if (entry.is_directory() && name.rfind("seed_", 0) == 0 &&
-        fs::exists(entry.path() / "checkpoints" / "latest")) {
+        agents::HasCheckpoint(entry.path())) {
       seeds.push_back(std::stoll(name.substr(5)));
     }
   }
@@ -31,18 +31,9 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
 fs::path SeedCheckpoint(const fs::path& run, int64_t seed, int64_t step) {
   const fs::path seed_dir = SeedDir(run, seed);
   if (step == 0) return agents::LatestCheckpoint(seed_dir);
-  const fs::path checkpoint = seed_dir / "checkpoints" / fmt::format("{:08d}", step);
+  const fs::path checkpoint = agents::CheckpointDir(seed_dir, step);
   if (fs::is_directory(checkpoint)) return checkpoint;
-  std::vector<int64_t> steps;
-  if (fs::is_directory(seed_dir / "checkpoints")) {
-    for (const auto& entry : fs::directory_iterator(seed_dir / "checkpoints")) {
-      const std::string name = entry.path().filename().string();
-      if (entry.is_directory() && !name.empty() && std::all_of(name.begin(), name.end(), ::isdigit)) {
-        steps.push_back(std::stoll(name));
-      }
-    }
-  }
-  std::sort(steps.begin(), steps.end());
+  const std::vector<int64_t> steps = agents::CheckpointSteps(seed_dir);
   const std::string have = steps.empty() ? std::string("none") : fmt::format("{}", fmt::join(steps, ", "));
   RSD_FAIL("--checkpoint {}: {} has no checkpoint at that step (it has {}); pick one of those or omit "
            "--checkpoint for the latest",

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/offline/offline_trainer.h"
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -54,7 +55,7 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
   const fs::path run(args.out);
   for (int64_t seed : seeds) {
     const fs::path dir = SeedDir(run, seed);
-    RSD_CHECK(args.resume || !fs::exists(dir / "checkpoints" / "latest"),
+    RSD_CHECK(args.resume || !agents::HasCheckpoint(dir),
               "{} already holds a trained model; pass --resume to continue it or choose another --out",
               dir.string());
   }
@@ -77,7 +78,7 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
   for (int64_t seed : seeds) {
     options.seed = static_cast<uint64_t>(seed);
     const fs::path dir = SeedDir(args.out, seed);
-    const bool resume_this = args.resume && fs::exists(dir / "checkpoints" / "latest");
+    const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training {} seed {} → {}{}", algo, seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::offline::OfflineTrainSummary s =
         agents::offline::TrainOffline(dataset, algo, config, options, dir, resume_this);
@@ -130,7 +131,7 @@ void RunTrain(const TrainArgs& args) {
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);
     const fs::path dir = SeedDir(run, seed);
-    const bool resume_this = args.resume && fs::exists(dir / "checkpoints" / "latest");
+    const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this);
     std::cout << fmt::format(

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/rs_diffuser/model_file.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/core/atomic_file.h"
@@ -43,7 +44,7 @@ void LoadModules(const fs::path& path, OfflineAgent& agent) {
 
 void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAgent& agent, int64_t step,
                     const core::Rng& sampler_rng, const LogWindow& window) {
-  const fs::path dir = run_dir / "checkpoints" / fmt::format("{:08d}", step);
+  const fs::path dir = CheckpointDir(run_dir, step);
   core::WriteAtomic(dir, [&](const fs::path& temp) {
     fs::create_directories(temp);
     SaveModules(temp / "agent.pt", agent);
@@ -72,7 +73,7 @@ void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAge
     for (uint64_t word : sampler_rng.State()) train["sampler_rng"].push_back(std::to_string(word));
     core::WriteFileAtomic(temp / "train_state.json", train.dump(2) + "\n");
   });
-  core::WriteFileAtomic(run_dir / "checkpoints" / "latest", fmt::format("{:08d}\n", step));
+  MarkLatestCheckpoint(run_dir, step);
 }
 
 int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& sampler_rng, LogWindow& window) {

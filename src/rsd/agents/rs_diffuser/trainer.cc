@@ -40,8 +40,6 @@ std::pair<double, double> ActionBounds(const data::OfflineDataset& d) {
   return {*lo, *hi > *lo ? *hi : *lo + 1.0};
 }
 
-std::string CheckpointName(int64_t step) { return fmt::format("{:08d}", step); }
-
 // Everything the loop mutates besides the model: optimizers and random-number streams.
 struct TrainState {
   std::unique_ptr<torch::optim::Adam> planner_opt, critic_opt, invdyn_opt;
@@ -58,7 +56,7 @@ struct TrainState {
 };
 
 void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState& state) {
-  const fs::path dir = run_dir / "checkpoints" / CheckpointName(state.step);
+  const fs::path dir = CheckpointDir(run_dir, state.step);
   core::WriteAtomic(dir, [&](const fs::path& temp) {
     fs::create_directories(temp);
     WriteModelFile(temp, model);
@@ -83,7 +81,7 @@ void SaveCheckpoint(const fs::path& run_dir, const RsDiffuser& model, TrainState
                           {"ranking", w.ranking}, {"steps", w.steps}};
     core::WriteFileAtomic(temp / "train_state.json", meta.dump(2) + "\n");
   });
-  core::WriteFileAtomic(run_dir / "checkpoints" / "latest", CheckpointName(state.step) + "\n");
+  MarkLatestCheckpoint(run_dir, state.step);
 }
 
 void LoadTrainState(const fs::path& dir, TrainState& state) {
@@ -165,19 +163,10 @@ void TruncateLog(const fs::path& path, int64_t step, const std::string& header) 
   core::WriteFileAtomic(path, kept);
 }
 
-fs::path LatestCheckpoint(const fs::path& run_dir) {
-  const fs::path latest = run_dir / "checkpoints" / "latest";
-  RSD_CHECK(fs::exists(latest), "{} has no checkpoints yet (no checkpoints/latest); train it first",
-            run_dir.string());
-  std::string name = core::ReadFile(latest);
-  while (!name.empty() && (name.back() == '\n' || name.back() == ' ')) name.pop_back();
-  return run_dir / "checkpoints" / name;
-}
-
 void CheckTrainingData(const data::OfflineDataset& dataset, const std::string& source,
                        const RsDiffuserOptions& options, const fs::path& run_dir, bool resume) {
   const TrainOptions& to = options.train;
-  if (resume && fs::exists(run_dir / "checkpoints" / "latest")) {
+  if (resume && HasCheckpoint(run_dir)) {
     const fs::path checkpoint = LatestCheckpoint(run_dir);
     const nlohmann::json model = nlohmann::json::parse(core::ReadFile(checkpoint / "model.json"), nullptr, false);
     RSD_CHECK(model.is_object() && model.contains("obs_dim") && model.contains("act_dim") &&

@@ -13,6 +13,7 @@
 
 #include <filesystem>
 
+#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/data/offline_dataset.h"
 
@@ -39,8 +40,5 @@ void CheckTrainingData(const data::OfflineDataset& dataset, const std::string& s
 // Rewrites a train_log.csv with `header` and only its rows up to `step` (a resumed run rewrites
 // what came after its checkpoint); a missing file becomes the header alone. Shared by every trainer.
 void TruncateLog(const std::filesystem::path& path, int64_t step, const std::string& header);
-
-// The newest checkpoint directory of a run (from checkpoints/latest); an error if there is none.
-std::filesystem::path LatestCheckpoint(const std::filesystem::path& run_dir);
 
 }  // namespace rsd::agents
