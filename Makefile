@@ -29,9 +29,13 @@ test-all: build
 
 # The fast suite built with AddressSanitizer + UndefinedBehaviorSanitizer (issue #17). Its own build
 # folder, so it never disturbs the optimised one. ASAN_OPTIONS make every finding fatal.
+# -O1 -g1 (line tables only): reports still name file and line, and the build takes half the
+# CPU time of -O2 -g (measured on cli/eval_command.cc: 51 s against 114 s).
 ASAN_BUILD ?= build-asan
+ASAN_CXX_FLAGS ?= -O1 -g1 -DNDEBUG
 test-asan: deps
-	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DRSD_SANITIZE=ON -DRSD_BUILD_BENCH=OFF
+	cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(ASAN_CXX_FLAGS)" \
+	  -DRSD_SANITIZE=ON -DRSD_BUILD_BENCH=OFF
 	cmake --build $(ASAN_BUILD) -j $(JOBS)
 	cd $(ASAN_BUILD) && ASAN_OPTIONS=$(ASAN_OPTIONS) UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 	  LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp \
