@@ -4,20 +4,39 @@
 
 #include <cmath>
 
+#include "rsd/core/error.h"
+
 namespace rsd::agents::offline {
 
+PenaltyDensity MakePenaltyDensity(const AgentSpec& spec, bool entropy_in_env_units, const std::string& uniform_box) {
+  RSD_CHECK(uniform_box == "reference" || uniform_box == "actions",
+            "penalty uniform box '{}' is unknown; use reference (U(-1, 1) in environment units) or actions "
+            "(the action bounds)", uniform_box);
+  const double half_range = 0.5 * (spec.act_high - spec.act_low), centre = 0.5 * (spec.act_high + spec.act_low);
+  PenaltyDensity d;
+  if (entropy_in_env_units) d.log_density_shift = -static_cast<double>(spec.act_dim) * std::log(half_range);
+  if (uniform_box == "reference") {
+    d.uniform_low = (-1.0 - centre) / half_range;
+    d.uniform_high = (1.0 - centre) / half_range;
+  }
+  return d;
+}
+
 PenaltyActions DrawPenaltyActions(TanhGaussianActorImpl& actor, const at::Tensor& obs, const at::Tensor& next_obs,
-                                  int64_t n, at::Generator& generator) {
+                                  int64_t n, const PenaltyDensity& density, at::Generator& generator) {
   torch::NoGradGuard no_grad;
   PenaltyActions p;
   p.batch = obs.size(0);
   p.n = n;
   const int64_t act = actor.act_dim();
+  const double width = density.uniform_high - density.uniform_low;
   p.states = obs.repeat_interleave(n, 0);
-  p.uniform = torch::rand({p.batch * n, act}, generator, torch::kFloat32) * 2.0 - 1.0;
+  p.uniform = torch::rand({p.batch * n, act}, generator, torch::kFloat32) * width + density.uniform_low;
   std::tie(p.policy, p.log_pi) = actor.SampleMany(obs, n, generator);
   std::tie(p.policy_next, p.log_pi_next) = actor.SampleMany(next_obs, n, generator);
-  p.log_uniform = static_cast<double>(act) * std::log(0.5);
+  p.log_pi = p.log_pi + density.log_density_shift;
+  p.log_pi_next = p.log_pi_next + density.log_density_shift;
+  p.log_uniform = -static_cast<double>(act) * std::log(width) + density.log_density_shift;
   return p;
 }
 

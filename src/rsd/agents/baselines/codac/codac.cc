@@ -23,7 +23,8 @@ class Codac : public offline::OfflineAgent {
       : OfflineAgent(spec),
         o_(o),
         generator_(at::detail::createCPUGenerator(seed)),
-        penalty_weight_(o.min_z_weight, o.lagrange_gap, o.critic_lr) {
+        penalty_weight_(o.min_z_weight, o.lagrange_gap, o.critic_lr),
+        density_(offline::MakePenaltyDensity(spec, o.entropy_in_env_units, o.penalty_uniform_box)) {
     torch::manual_seed(seed);
     const risk::RiskMeasure measure = risk::ParseRisk(o.risk);
     RSD_CHECK(measure.kind() == risk::RiskKind::kCvar || measure.kind() == risk::RiskKind::kMean,
@@ -62,12 +63,14 @@ class Codac : public offline::OfflineAgent {
       const auto [a_next, log_pi_next] = policy->Sample(b.next_obs, generator_);
       const at::Tensor z_next = torch::min(z_target_[0]->forward(b.next_obs, a_next, next.tau),
                                            z_target_[1]->forward(b.next_obs, a_next, next.tau));
-      target = b.rewards + o_.gamma * b.not_done * (z_next - alpha * log_pi_next);  // [B, N']
+      // log π in the agent's entropy units (density_.log_density_shift: conservative_penalty.h).
+      const at::Tensor entropy_term = alpha * (log_pi_next + density_.log_density_shift);
+      target = b.rewards + o_.gamma * b.not_done * (z_next - entropy_term);  // [B, N']
     }
     const Fractions f = Draw(batch);
     // One random quantile index per batch for the penalty (codac.py:238).
     const int64_t m = torch::randint(0, o_.quantiles, {1}, generator_, torch::kInt64).item<int64_t>();
-    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, generator_);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_, generator_);
     const at::Tensor f_rep = f.tau.repeat_interleave(o_.n_actions, 0);  // [B·n, N]
     at::Tensor td = torch::zeros({}), gaps[2];
     for (int k = 0; k < 2; ++k) {
@@ -88,7 +91,8 @@ class Codac : public offline::OfflineAgent {
     // Actor on the updated critics, with fresh fractions (codac.py:293-315, version 2).
     const Fractions fa = Draw(batch);
     const at::Tensor w = offline::DistortionWeights(fa.tau, risk_kind_, risk_alpha_, o_.risk_weight_clamp) * fa.weight;
-    const auto [a_new, log_pi] = actor_->Sample(b.obs, generator_);
+    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_);
+    const at::Tensor log_pi = log_pi_unit + density_.log_density_shift;
     const at::Tensor q1 = (w * z_[0]->forward(b.obs, a_new, fa.tau)).sum(1, true);
     const at::Tensor q2 = (w * z_[1]->forward(b.obs, a_new, fa.tau)).sum(1, true);
     const at::Tensor actor_loss = (alpha * log_pi - torch::min(q1, q2)).mean();
@@ -145,6 +149,7 @@ class Codac : public offline::OfflineAgent {
   offline::QuantileCritic z_[2] = {offline::QuantileCritic(nullptr), offline::QuantileCritic(nullptr)};
   offline::QuantileCritic z_target_[2] = {offline::QuantileCritic(nullptr), offline::QuantileCritic(nullptr)};
   offline::PenaltyWeight penalty_weight_;
+  offline::PenaltyDensity density_;
   at::Tensor log_alpha_;
   std::shared_ptr<torch::nn::Module> scalars_;
   std::unique_ptr<torch::optim::Adam> actor_opt_, critic_opt_, alpha_opt_;
@@ -163,6 +168,8 @@ CodacOptions ReadCodacOptions(core::Config& c) {
   o.embedding = c.GetInt("codac.embedding", o.embedding);
   o.critic = c.GetString("codac.critic", o.critic);
   o.n_actions = static_cast<int>(c.GetInt("codac.n_actions", o.n_actions));
+  o.entropy_in_env_units = c.GetBool("codac.entropy_in_env_units", o.entropy_in_env_units);
+  o.penalty_uniform_box = c.GetString("codac.penalty_uniform_box", o.penalty_uniform_box);
   o.min_z_weight = c.GetDouble("codac.min_z_weight", o.min_z_weight);
   o.lagrange_gap = c.GetDouble("codac.lagrange_gap", o.lagrange_gap);
   o.alpha = c.GetDouble("codac.alpha", o.alpha);
@@ -172,6 +179,8 @@ CodacOptions ReadCodacOptions(core::Config& c) {
   o.risk_weight_clamp = c.GetDouble("codac.risk_weight_clamp", o.risk_weight_clamp);
   o.target_policy = c.GetBool("codac.target_policy", o.target_policy);
   RSD_CHECK(o.critic == "iqn" || o.critic == "qr", "codac.critic '{}' is unknown; use iqn or qr", o.critic);
+  RSD_CHECK(o.penalty_uniform_box == "reference" || o.penalty_uniform_box == "actions",
+            "codac.penalty_uniform_box '{}' is unknown; use reference or actions", o.penalty_uniform_box);
   RSD_CHECK(o.quantiles >= 1 && o.embedding >= 1 && o.n_actions >= 1,
             "codac.quantiles, codac.embedding and codac.n_actions must be at least 1");
   RSD_CHECK(o.alpha > 0, "codac.alpha must be positive, got {}", o.alpha);

@@ -29,6 +29,10 @@ struct CodacOptions {
   int64_t embedding = 64;    // cosine features k = 1..64 (networks.py)
   std::string critic = "iqn";  // iqn (faithful) | qr (fixed midpoints: the CPU variant, BASELINES.md §6.5)
   int n_actions = 10;        // num_random
+  // The units of log π and the box of the penalty's uniform actions (conservative_penalty.h):
+  // the references' values by default; they matter only where the action bounds are not ±1.
+  bool entropy_in_env_units = true;           // CODAC repo sac/model.py:113
+  std::string penalty_uniform_box = "reference";  // U(−1, 1)^A in env units: sac/cql.py:174, codac.py:240
   double min_z_weight = 10.0;  // ω
   double lagrange_gap = 10.0;  // `lag`; < 0: the fixed weight ω without Lagrange
   double alpha = 0.2;          // entropy temperature, fixed unless auto_alpha (reference --entropy)

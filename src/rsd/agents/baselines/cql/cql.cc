@@ -20,7 +20,8 @@ class Cql : public offline::OfflineAgent {
       : OfflineAgent(spec),
         o_(o),
         generator_(at::detail::createCPUGenerator(seed)),
-        penalty_weight_(o.alpha_cql, o.lagrange_gap, o.critic_lr) {
+        penalty_weight_(o.alpha_cql, o.lagrange_gap, o.critic_lr),
+        density_(offline::MakePenaltyDensity(spec, o.entropy_in_env_units, o.penalty_uniform_box)) {
     torch::manual_seed(seed);  // network initialisation
     offline::TanhGaussianOptions a{spec.obs_dim, spec.act_dim, o.hidden, o.actor_layers};
     a.log_std_offset = o.log_std_offset;
@@ -46,7 +47,9 @@ class Cql : public offline::OfflineAgent {
   LossLog Update(const TransitionBatch& b) override {
     const at::Tensor alpha = log_alpha_.exp().detach();
     // Actor and temperature, from the critics before this step's update (CORL's order).
-    const auto [a_new, log_pi] = actor_->Sample(b.obs, generator_);
+    // log π in the agent's entropy units (density_.log_density_shift: conservative_penalty.h).
+    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_);
+    const at::Tensor log_pi = log_pi_unit + density_.log_density_shift;
     at::Tensor actor_loss;
     if (steps_ < o_.bc_steps) {
       actor_loss = (alpha * log_pi - actor_->LogProb(b.obs, b.actions)).mean();
@@ -62,11 +65,11 @@ class Cql : public offline::OfflineAgent {
       torch::NoGradGuard no_grad;
       const auto [a_next, log_pi_next] = actor_->Sample(b.next_obs, generator_);
       at::Tensor q_next = torch::min(q_target_[0]->forward(b.next_obs, a_next), q_target_[1]->forward(b.next_obs, a_next));
-      if (o_.backup_entropy) q_next = q_next - alpha * log_pi_next;
+      if (o_.backup_entropy) q_next = q_next - alpha * (log_pi_next + density_.log_density_shift);
       target = b.rewards + o_.gamma * b.not_done * q_next;  // [B, 1]
     }
     // Conservative penalty: n actions of each kind per state, evaluated at s, importance-weighted.
-    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, generator_);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_, generator_);
     at::Tensor td = torch::zeros({});
     at::Tensor gaps[2], q_data[2];
     for (int k = 0; k < 2; ++k) {
@@ -130,6 +133,7 @@ class Cql : public offline::OfflineAgent {
   offline::QNetwork q_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
   offline::QNetwork q_target_[2] = {offline::QNetwork(nullptr), offline::QNetwork(nullptr)};
   offline::PenaltyWeight penalty_weight_;
+  offline::PenaltyDensity density_;
   at::Tensor log_alpha_;
   std::shared_ptr<torch::nn::Module> scalars_;
   double target_entropy_ = 0;
@@ -154,6 +158,8 @@ CqlOptions ReadCqlOptions(core::Config& c) {
   o.gamma = c.GetDouble("cql.gamma", o.gamma);
   o.tau = c.GetDouble("cql.tau", o.tau);
   o.n_actions = static_cast<int>(c.GetInt("cql.n_actions", o.n_actions));
+  o.entropy_in_env_units = c.GetBool("cql.entropy_in_env_units", o.entropy_in_env_units);
+  o.penalty_uniform_box = c.GetString("cql.penalty_uniform_box", o.penalty_uniform_box);
   o.temperature = c.GetDouble("cql.temperature", o.temperature);
   o.alpha_cql = c.GetDouble("cql.alpha_cql", o.alpha_cql);
   o.lagrange_gap = c.GetDouble("cql.lagrange_gap", o.lagrange_gap);
@@ -163,6 +169,8 @@ CqlOptions ReadCqlOptions(core::Config& c) {
   o.target_entropy = c.GetDouble("cql.target_entropy", o.target_entropy);
   o.bc_steps = c.GetInt("cql.bc_steps", o.bc_steps);
   RSD_CHECK(o.n_actions >= 1, "cql.n_actions must be at least 1, got {}", o.n_actions);
+  RSD_CHECK(o.penalty_uniform_box == "reference" || o.penalty_uniform_box == "actions",
+            "cql.penalty_uniform_box '{}' is unknown; use reference or actions", o.penalty_uniform_box);
   RSD_CHECK(o.temperature > 0, "cql.temperature must be positive, got {}", o.temperature);
   RSD_CHECK(o.alpha_init > 0, "cql.alpha_init must be positive, got {}", o.alpha_init);
   RSD_CHECK(o.actor_lr > 0 && o.critic_lr > 0, "cql learning rates must be positive");

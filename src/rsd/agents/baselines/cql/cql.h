@@ -33,6 +33,10 @@ struct CqlOptions {
   double actor_lr = 3e-5, critic_lr = 3e-4;  // both references (CORL cql.py:43-44)
   double gamma = 0.99, tau = 5e-3;
   int n_actions = 10;        // per kind (cql.py:47)
+  // The units of log π and the box of the penalty's uniform actions (conservative_penalty.h):
+  // the references' values by default; they matter only where the action bounds are not ±1.
+  bool entropy_in_env_units = true;           // CODAC repo sac/model.py:113
+  std::string penalty_uniform_box = "reference";  // U(−1, 1)^A in env units: sac/cql.py:174, codac.py:240
   double temperature = 1.0;  // T
   double alpha_cql = 10.0;   // cql.py:52; CODAC repo min_z_weight
   // ≥ 0: the Lagrange form with this gap (CODAC repo `lag` 10); < 0: the fixed weight α_cql (CORL).
