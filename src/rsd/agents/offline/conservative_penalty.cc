@@ -8,10 +8,14 @@
 
 namespace rsd::agents::offline {
 
+void CheckPenaltyUniformBox(const std::string& key, const std::string& value) {
+  RSD_CHECK(value == "reference" || value == "actions",
+            "{} '{}' is unknown; use reference (U(-1, 1) in environment units) or actions (the action bounds)",
+            key, value);
+}
+
 PenaltyDensity MakePenaltyDensity(const AgentSpec& spec, bool entropy_in_env_units, const std::string& uniform_box) {
-  RSD_CHECK(uniform_box == "reference" || uniform_box == "actions",
-            "penalty uniform box '{}' is unknown; use reference (U(-1, 1) in environment units) or actions "
-            "(the action bounds)", uniform_box);
+  CheckPenaltyUniformBox("penalty_uniform_box", uniform_box);
   const double half_range = 0.5 * (spec.act_high - spec.act_low), centre = 0.5 * (spec.act_high + spec.act_low);
   PenaltyDensity d;
   if (entropy_in_env_units) d.log_density_shift = -static_cast<double>(spec.act_dim) * std::log(half_range);

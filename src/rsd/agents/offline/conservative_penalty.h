@@ -37,6 +37,8 @@ struct PenaltyDensity {
   double uniform_low = -1.0, uniform_high = 1.0;  // the uniform actions' box, unit coordinates
   double log_density_shift = 0.0;  // added to a unit-coordinate log-density: the agent's entropy units
 };
+// The one check of a uniform-box name; `key` names the setting in the error (e.g. cql.penalty_uniform_box).
+void CheckPenaltyUniformBox(const std::string& key, const std::string& value);
 // entropy_in_env_units: the references' log π (true) or that of the unit action (false).
 // uniform_box: "reference" (U(−1, 1)^A in environment units) or "actions" (the action bounds).
 PenaltyDensity MakePenaltyDensity(const AgentSpec& spec, bool entropy_in_env_units, const std::string& uniform_box);

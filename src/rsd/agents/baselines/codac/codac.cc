@@ -179,8 +179,7 @@ CodacOptions ReadCodacOptions(core::Config& c) {
   o.risk_weight_clamp = c.GetDouble("codac.risk_weight_clamp", o.risk_weight_clamp);
   o.target_policy = c.GetBool("codac.target_policy", o.target_policy);
   RSD_CHECK(o.critic == "iqn" || o.critic == "qr", "codac.critic '{}' is unknown; use iqn or qr", o.critic);
-  RSD_CHECK(o.penalty_uniform_box == "reference" || o.penalty_uniform_box == "actions",
-            "codac.penalty_uniform_box '{}' is unknown; use reference or actions", o.penalty_uniform_box);
+  offline::CheckPenaltyUniformBox("codac.penalty_uniform_box", o.penalty_uniform_box);
   RSD_CHECK(o.quantiles >= 1 && o.embedding >= 1 && o.n_actions >= 1,
             "codac.quantiles, codac.embedding and codac.n_actions must be at least 1");
   RSD_CHECK(o.alpha > 0, "codac.alpha must be positive, got {}", o.alpha);

@@ -169,8 +169,7 @@ CqlOptions ReadCqlOptions(core::Config& c) {
   o.target_entropy = c.GetDouble("cql.target_entropy", o.target_entropy);
   o.bc_steps = c.GetInt("cql.bc_steps", o.bc_steps);
   RSD_CHECK(o.n_actions >= 1, "cql.n_actions must be at least 1, got {}", o.n_actions);
-  RSD_CHECK(o.penalty_uniform_box == "reference" || o.penalty_uniform_box == "actions",
-            "cql.penalty_uniform_box '{}' is unknown; use reference or actions", o.penalty_uniform_box);
+  offline::CheckPenaltyUniformBox("cql.penalty_uniform_box", o.penalty_uniform_box);
   RSD_CHECK(o.temperature > 0, "cql.temperature must be positive, got {}", o.temperature);
   RSD_CHECK(o.alpha_init > 0, "cql.alpha_init must be positive, got {}", o.alpha_init);
   RSD_CHECK(o.actor_lr > 0 && o.critic_lr > 0, "cql learning rates must be positive");
