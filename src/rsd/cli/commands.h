@@ -61,5 +61,6 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterActCommand(CLI::App& app, CommandRegistry& commands);
+void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands);
 
 }  // namespace rsd::cli

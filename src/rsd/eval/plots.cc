@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 
@@ -72,6 +73,40 @@ bool PlotReturnHistogram(const std::filesystem::path& png, const std::vector<dou
       "set boxwidth {}\nset style fill solid 0.7\n"
       "plot $returns using (bin($1)):(1.0) smooth frequency with boxes lc rgb '#1f5fa8' notitle\n",
       png.string(), title, width, width, width, width * 0.9);
+  return RunGnuplot(png, script);
+}
+
+bool PlotRiskReturn(const std::filesystem::path& png, const std::vector<RiskReturnPoint>& points,
+                    const std::string& title) {
+  // Columns: mean, CVaR, mean std, CVaR std, label. Ours and the paper's in separate blocks.
+  std::string data;
+  for (const bool paper : {false, true}) {
+    data += paper ? "$paper << EOD\n" : "$ours << EOD\n";
+    bool any = false;
+    for (const RiskReturnPoint& p : points) {
+      if (p.paper != paper) continue;
+      std::string label = p.label;
+      std::replace(label.begin(), label.end(), '"', '\'');
+      data += fmt::format("{:.6g} {:.6g} {:.6g} {:.6g} \"{}\"\n", p.mean, p.cvar, p.mean_std, p.cvar_std, label);
+      any = true;
+    }
+    if (!any) data += "NaN NaN 0 0 \"\"\n";  // gnuplot refuses an empty block
+    data += "EOD\n";
+  }
+  // gnuplot's single-quoted strings write a quote as two.
+  std::string quoted_title;
+  for (char ch : title) quoted_title += ch == '\'' ? std::string("''") : std::string(1, ch);
+  const std::string script = data + fmt::format(
+      "set terminal pngcairo size 720,560 font ',11'\n"
+      "set output '{}'\n"
+      "set title '{}' noenhanced\n"
+      "set xlabel 'mean episode return (higher is better)'\nset ylabel 'CVaR_{{0.1}} of episode returns (higher is safer)'\n"
+      "set key bottom right\nset grid\nset offsets graph 0.08, graph 0.08, graph 0.08, graph 0.08\n"
+      "plot $ours using 1:2:3:4 with xyerrorbars pt 7 ps 1.5 lc rgb '#1f5fa8' title 'rsd (mean ± std over seeds)', "
+      "$ours using 1:2:5 with labels offset 0.8,0.8 left noenhanced notitle, "
+      "$paper using 1:2 with points pt 6 ps 1.5 lc rgb '#888888' title \"paper's table\", "
+      "$paper using 1:2:5 with labels offset 0.8,-0.8 left noenhanced tc rgb '#888888' notitle\n",
+      png.string(), quoted_title);
   return RunGnuplot(png, script);
 }
 

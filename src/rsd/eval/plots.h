@@ -19,6 +19,15 @@ struct ArenaDrawing {
 bool GnuplotAvailable();
 bool PlotPaths(const std::filesystem::path& png, const std::vector<EpisodeRecord>& episodes,
                const ArenaDrawing& arena, const std::string& title);
+// One method's place on the risk-return plane: its mean return against its CVaR_0.1, with error
+// bars (std over seeds). `paper` points are drawn hollow, in grey.
+struct RiskReturnPoint {
+  std::string label;
+  double mean = 0, mean_std = 0, cvar = 0, cvar_std = 0;
+  bool paper = false;
+};
+bool PlotRiskReturn(const std::filesystem::path& png, const std::vector<RiskReturnPoint>& points,
+                    const std::string& title);
 bool PlotReturnHistogram(const std::filesystem::path& png, const std::vector<double>& returns,
                          const std::string& title);
 

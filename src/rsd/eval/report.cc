@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rsd/core/atomic_file.h"
+#include "rsd/eval/paper_tables.h"
 
 namespace fs = std::filesystem;
 
@@ -16,82 +17,22 @@ namespace {
 // Navigation tasks end at a goal; the locomotion robots' only termination is a fall.
 bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
 
-// The paper's row for a baseline (Tables 1-2 as BASELINES.md §2.4, §6.4 transcribe them); the
-// navigation violations there are totals over the 100 test episodes (BASELINES.md §0, finding 3).
-std::string BaselinePaperRow(const std::string& algo, const std::string& env, const std::string& quality) {
-  struct Row {
-    const char *algo, *env, *quality, *cells;
+// The paper's row for the run's algorithm and task (Tables 1-2, eval/paper_tables.h), empty when
+// it has none. Locomotion tables give mean and CVaR_0.1 only; the navigation violations are totals
+// over the 100 test episodes (BASELINES.md §0, finding 3).
+std::string PaperReportRow(const std::string& algo, const std::string& env, const std::string& quality) {
+  const std::optional<PaperResult> r = PaperResultFor(algo, env, quality);
+  if (!r) return "";
+  const int digits = IsNavigation(env) ? 1 : 0;
+  const auto cell = [digits](const std::optional<PaperNumber>& n) {
+    return n ? FormatPaperNumber(*n, digits) : std::string();
   };
-  static const Row rows[] = {
-      {"cql", "risky-pointmass", "", "−7.5 ± 2.0 | −4.4 ± 1.6 | −43.4 ± 2.8 | 93.4 ± 10.5 per 100 episodes"},
-      {"cql", "risky-ant", "", "−967.8 ± 78.2 | −858.5 ± 87.2 | −1887.3 ± 122.4 | 1854.3 ± 130.2 per 100 episodes"},
-      {"codac", "risky-pointmass", "", "−6.1 ± 1.8 | −4.9 ± 1.2 | −14.7 ± 2.4 | 0 ± 0 per 100 episodes"},
-      {"codac", "risky-ant", "", "−456.3 ± 53.2 | −433.4 ± 47.2 | −686.6 ± 87.2 | 347.8 ± 42.1 per 100 episodes"},
-      {"cql", "risky-halfcheetah", "medium", "33 ± 36 | | −15 ± 17 |"},
-      {"cql", "risky-halfcheetah", "expert", "−75 ± 23 | | −207 ± 47 |"},
-      {"cql", "risky-walker2d", "medium", "1524 ± 99 | | 1244 ± 128 |"},
-      {"cql", "risky-walker2d", "expert", "2018 ± 65 | | 1301 ± 78 |"},
-      {"cql", "risky-hopper", "medium", "1524 ± 20 | | 1344 ± 40 |"},
-      {"cql", "risky-hopper", "expert", "1402 ± 30 | | 1289 ± 30 |"},
-      {"codac", "risky-halfcheetah", "medium", "338 ± 25 | | −41 ± 17 |"},
-      {"codac", "risky-halfcheetah", "expert", "1255 ± 101 | | 687 ± 152 |"},
-      {"codac", "risky-walker2d", "medium", "1537 ± 78 | | 1159 ± 57 |"},
-      {"codac", "risky-walker2d", "expert", "2102 ± 102 | | 1298 ± 98 |"},
-      {"codac", "risky-hopper", "medium", "1014 ± 16 | | 976 ± 30 |"},
-      {"codac", "risky-hopper", "expert", "1398 ± 29 | | 990 ± 19 |"},
-      // Diffusion-QL and UDAC (BASELINES.md §3.4, §7.4; locomotion cells are mean | | CVaR_0.1).
-      {"diffusion-ql", "risky-pointmass", "", "−13.5 ± 2.2 | −5.7 ± 1.3 | −69.2 ± 4.6 | 140.1 ± 10.5 per 100 episodes"},
-      {"diffusion-ql", "risky-ant", "", "−892.5 ± 80.3 | −766.5 ± 66.7 | −1884.4 ± 133.2 | 1902.4 ± 127.9 per 100 episodes"},
-      {"diffusion-ql", "risky-halfcheetah", "medium", "329 ± 20 | | 84 ± 32 |"},
-      {"diffusion-ql", "risky-halfcheetah", "expert", "728 ± 104 | | 542 ± 102 |"},
-      {"diffusion-ql", "risky-halfcheetah", "mixed", "199 ± 43 | | 143 ± 77 |"},
-      {"diffusion-ql", "risky-walker2d", "medium", "273 ± 20 | | 31 ± 10 |"},
-      {"diffusion-ql", "risky-walker2d", "expert", "1202 ± 63 | | 621 ± 49 |"},
-      {"diffusion-ql", "risky-walker2d", "mixed", "102 ± 88 | | 302 ± 154 |"},
-      {"diffusion-ql", "risky-hopper", "medium", "1001 ± 11 | | 981 ± 28 |"},
-      {"diffusion-ql", "risky-hopper", "expert", "583 ± 18 | | 406 ± 31 |"},
-      {"diffusion-ql", "risky-hopper", "mixed", "1010 ± 59 | | 1021 ± 102 |"},
-      {"udac", "risky-pointmass", "", "−5.8 ± 1.4 | −4.2 ± 1.3 | −12.4 ± 2.0 | 0 ± 0 per 100 episodes"},
-      {"udac", "risky-ant", "", "−392.5 ± 33.2 | −399.5 ± 40.5 | −598.5 ± 50.2 | 291.5 ± 20.8 per 100 episodes"},
-      {"udac", "risky-halfcheetah", "medium", "417 ± 18 | | 276 ± 29 |"},
-      {"udac", "risky-halfcheetah", "expert", "1352 ± 100 | | 732 ± 104 |"},
-      {"udac", "risky-halfcheetah", "mixed", "462 ± 48 | | 275 ± 50 |"},
-      {"udac", "risky-walker2d", "medium", "1602 ± 85 | | 1368 ± 89 |"},
-      {"udac", "risky-walker2d", "expert", "2198 ± 78 | | 1398 ± 67 |"},
-      {"udac", "risky-walker2d", "mixed", "299 ± 194 | | 498 ± 91 |"},
-      {"udac", "risky-hopper", "medium", "1602 ± 18 | | 1502 ± 19 |"},
-      {"udac", "risky-hopper", "expert", "1502 ± 27 | | 1302 ± 28 |"},
-      {"udac", "risky-hopper", "mixed", "1523 ± 90 | | 1620 ± 42 |"}};
-  for (const Row& r : rows) {
-    if (algo == r.algo && env == r.env && (*r.quality == '\0' || quality == r.quality)) {
-      return fmt::format("| paper {}{} | | {} | | | | |\n", algo, *r.quality ? fmt::format(" ({}, D4RL data)", quality) : "",
-                         r.cells);
-    }
-  }
-  return "";
-}
-
-// The paper's RS-Diffuser row for a task (Tables 1-2; BENCHMARKS.md), empty when it has none.
-// Locomotion tables give CVaR_0.1 and mean only, per data quality.
-std::string PaperRow(const std::string& env, const std::string& quality) {
-  if (env == "risky-pointmass") return "| paper RS-Diffuser | | −4.7 ± 1.1 | −3.6 ± 1.0 | −9.9 ± 2.5 | 0 ± 0 | | | |\n";
-  if (env == "risky-ant") return "| paper RS-Diffuser | | −365.1 | −371.5 | −574.3 | 269.0 | | | |\n";
-  struct Row {
-    const char* env;
-    const char* quality;
-    double cvar, mean;
-  };
-  static const Row rows[] = {{"risky-halfcheetah", "medium", 292, 431}, {"risky-halfcheetah", "expert", 793, 1409},
-                             {"risky-halfcheetah", "mixed", 301, 539},  {"risky-walker2d", "medium", 1493, 1588},
-                             {"risky-walker2d", "expert", 1406, 2204},  {"risky-walker2d", "mixed", 531, 377},
-                             {"risky-hopper", "medium", 1590, 1732},    {"risky-hopper", "expert", 1475, 1623},
-                             {"risky-hopper", "mixed", 1702, 1609}};
-  for (const Row& r : rows) {
-    if (env == r.env && quality == r.quality) {
-      return fmt::format("| paper RS-Diffuser ({}, D4RL data) | | {} | | {} | | | | |\n", quality, r.mean, r.cvar);
-    }
-  }
-  return "";
+  const std::string name = algo == "rs-diffuser" ? "RS-Diffuser" : algo;
+  const std::string data = IsNavigation(env) ? "" : fmt::format(" ({}, D4RL data)", quality);
+  const std::string violations =
+      r->violations_per_100_episodes ? cell(r->violations_per_100_episodes) + " per 100 episodes" : "";
+  return fmt::format("| paper {}{} | | {} | {} | {} | {} | | | |\n", name, data, cell(r->mean), cell(r->median),
+                     cell(r->cvar), violations);
 }
 
 }  // namespace
@@ -197,8 +138,7 @@ fs::path WriteRunReport(const fs::path& run) {
       quality = d.value("metadata", nlohmann::json::object()).value("quality", "");
     }
     const std::string algo = first.value("algo", std::string("rs-diffuser"));
-    md += algo == "rs-diffuser" ? PaperRow(first.at("env").get<std::string>(), quality)
-                                : BaselinePaperRow(algo, first.at("env").get<std::string>(), quality);
+    md += PaperReportRow(algo, first.at("env").get<std::string>(), quality);
     md += "\nViolations: steps per episode inside the risky region. Penalties: random penalties fired per episode.\n";
     md += "CVaR_0.1: mean of the lowest 10 % of episode returns (at least one episode).\n\n";
     md += "## Pictures\n\n";

@@ -1,0 +1,90 @@
+// `rsd suite run FILE --out DIR` and `rsd suite report DIR`: the paper's comparison from one file
+// (rsd/suite/: the format, the runner, the tables).
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "rsd/cli/commands.h"
+#include "rsd/core/error.h"
+#include "rsd/suite/suite_report.h"
+#include "rsd/suite/suite_runner.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::cli {
+namespace {
+
+struct SuiteArgs {
+  std::string file;
+  std::string out;
+  int jobs = 2;
+  std::string rsd;
+  bool dry_run = false;
+  double progress_seconds = 60;
+};
+
+// What a run would do, without doing it: every dataset and cell with its state.
+void PrintPlan(const SuiteArgs& args) {
+  const suite::SuiteSpec spec = suite::LoadSuite(args.file);
+  for (const suite::SuiteDataset& d : suite::SuiteDatasets(spec, args.out)) {
+    std::cout << fmt::format("dataset {:<24} {:<8} {}\n", d.id, fs::exists(d.path) ? "ready" : "collect", d.path.string());
+  }
+  for (const suite::SuiteCell& c : suite::SuiteCells(spec)) {
+    const fs::path dir = suite::CellDir(args.out, c);
+    const char* state = fs::exists(dir / "cell.json")    ? "done"
+                        : fs::exists(dir / "train.json") ? "eval"
+                        : fs::exists(dir)                ? "resume"
+                                                         : "train";
+    std::cout << fmt::format("cell {:<40} {:<7} {} steps, {}\n", c.id, state, c.steps, c.config.string());
+  }
+}
+
+void RunSuiteCommand(const SuiteArgs& args) {
+  if (args.dry_run) {
+    PrintPlan(args);
+    return;
+  }
+  suite::SuiteRunOptions options;
+  options.suite_file = args.file;
+  options.out = args.out;
+  options.jobs = args.jobs;
+  options.rsd_binary = args.rsd;
+  options.progress_seconds = args.progress_seconds;
+  const suite::SuiteRunSummary summary = suite::RunSuite(options);
+  const suite::SuiteReportFiles files = suite::WriteSuiteReport(args.out);
+  std::cout << "tables: " << files.markdown.string() << "\n";
+  RSD_CHECK(summary.failed == 0, "{} of {} cells failed (their logs are listed above); fix the cause and run the same "
+            "command again: finished cells are kept", summary.failed, summary.cells);
+}
+
+}  // namespace
+
+void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands) {
+  CLI::App* suite = app.add_subcommand("suite", "Run the paper's comparison from a suite file, and tabulate it");
+  suite->require_subcommand(1);
+
+  auto args = std::make_shared<SuiteArgs>();
+  CLI::App* run = suite->add_subcommand(
+      "run", "Create the datasets, train and evaluate every cell (skips finished ones, resumes half-finished ones)");
+  run->add_option("file", args->file, "suite file (configs/suites/*.toml)")->required();
+  run->add_option("--out", args->out, "results folder, e.g. results/paper_cpu")->required();
+  run->add_option("--jobs", args->jobs, "single-threaded jobs at once (default 2)")->default_val(2)->check(AtLeastOne());
+  run->add_option("--rsd", args->rsd, "the rsd program the jobs run (default: this one)");
+  run->add_option("--progress-every", args->progress_seconds, "seconds between progress lines (default 60)")
+      ->default_val(60)
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--dry-run", args->dry_run, "list the datasets and cells and what each still needs; run nothing");
+  commands.Add(run, [args] { RunSuiteCommand(*args); });
+
+  auto out = std::make_shared<std::string>();
+  CLI::App* report = suite->add_subcommand("report", "Write tables.md (+ .json, .csv, plots) from a results folder");
+  report->add_option("dir", *out, "results folder that `rsd suite run` wrote")->required();
+  commands.Add(report, [out] {
+    const suite::SuiteReportFiles files = suite::WriteSuiteReport(*out);
+    std::cout << fmt::format("{} of {} cells finished\ntables: {}\n       {}\n       {}\n", files.cells_found,
+                             files.cells_total, files.markdown.string(), files.json.string(), files.csv.string());
+    for (const auto& p : files.plots) std::cout << "plot:  " << p.string() << "\n";
+  });
+}
+
+}  // namespace rsd::cli

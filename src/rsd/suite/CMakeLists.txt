@@ -1,0 +1,3 @@
+rsd_add_library(suite
+  SOURCES suite_spec.cc suite_runner.cc suite_report.cc
+  DEPS rsd::core rsd::risk rsd::agents rsd::baselines rsd::eval nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus)

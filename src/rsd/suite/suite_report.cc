@@ -1,0 +1,490 @@
+#include "rsd/suite/suite_report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+#include "rsd/eval/paper_tables.h"
+#include "rsd/eval/plots.h"
+#include "rsd/eval/report.h"
+#include "rsd/risk/return_metrics.h"
+#include "rsd/suite/suite_runner.h"
+#include "rsd/suite/suite_spec.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::suite {
+namespace {
+
+bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
+
+// The metrics the tables show, as eval/<risk>.json names them per seed.
+const std::vector<std::string> kMetrics = {"mean", "median", "cvar_0.1", "violations", "penalties", "goal_reached",
+                                           "fell"};
+
+// One row of a table: a method (at one risk) on one dataset, with its seeds' values.
+struct Row {
+  std::string dataset;  // "<task>-<quality>"
+  const SuiteTask* task = nullptr;
+  std::string quality;
+  const SuiteMethod* method = nullptr;
+  std::string risk;
+  std::vector<int64_t> seeds;
+  std::map<std::string, std::vector<double>> values;  // metric → one value per seed
+  std::vector<double> train_cpu_s, train_wall_s, eval_wall_s;
+  std::vector<int64_t> steps;
+  std::string blas_kernel, cpu;
+  nlohmann::json options = nlohmann::json::array();
+
+  double Mean(const std::string& metric) const { return risk::Mean(values.at(metric)); }
+  double Std(const std::string& metric) const { return risk::StdDev(values.at(metric)); }
+  bool Has() const { return !seeds.empty(); }
+};
+
+std::string Minus(std::string text) {
+  if (text.rfind('-', 0) == 0) text = "−" + text.substr(1);
+  return text;
+}
+
+std::string Spread(double mean, double std, int digits) {
+  return Minus(fmt::format("{:.{}f}", mean, digits)) + fmt::format(" ± {:.{}f}", std, digits);
+}
+
+// Which of two values wins a column: higher returns, fewer violations.
+bool Better(const std::string& metric, double a, double b) {
+  return metric == "violations" || metric == "violations_100" ? a < b : a > b;
+}
+
+std::optional<eval::PaperNumber> PaperMetric(const eval::PaperResult& p, const std::string& metric) {
+  if (metric == "mean") return p.mean;
+  if (metric == "median") return p.median;
+  if (metric == "cvar_0.1") return p.cvar;
+  if (metric == "violations_100") return p.violations_per_100_episodes;
+  return std::nullopt;
+}
+
+// A row's value of `metric`; violations_100 is the paper's convention (total over 100 episodes).
+double Value(const Row& r, const std::string& metric, bool std) {
+  const std::string m = metric == "violations_100" ? "violations" : metric;
+  const double scale = metric == "violations_100" ? 100.0 : 1.0;
+  return scale * (std ? r.Std(m) : r.Mean(m));
+}
+
+class Report {
+ public:
+  explicit Report(const fs::path& out) : out_(out) {
+    RSD_CHECK(fs::exists(out / "suite.toml"), "{} holds no suite.toml: is it a folder `rsd suite run` wrote?",
+              out.string());
+    spec_ = ParseSuite(core::ReadFile(out / "suite.toml"), (out / "suite.toml").string());
+    cells_ = SuiteCells(spec_);
+    Collect();
+  }
+
+  SuiteReportFiles Write() {
+    SuiteReportFiles files;
+    files.cells_total = static_cast<int>(cells_.size());
+    files.cells_found = found_;
+    std::string md = "# Suite results\n\n";
+    if (!spec_.description.empty()) md += spec_.description + "\n\n";
+    md += fmt::format("{} of {} cells finished. Each cell: mean ± std over the seeds that finished (n in the "
+                      "`seeds` column); the paper's value in brackets; **bold**: the best value of the column "
+                      "among the rows that use only the offline dataset.\n\n",
+                      found_, cells_.size());
+    md += NavigationTables();
+    md += LocomotionTables();
+    md += RiskSweepTables();
+    md += Plots(files);
+    md += Protocol();
+    files.markdown = out_ / "tables.md";
+    files.json = out_ / "tables.json";
+    files.csv = out_ / "tables.csv";
+    core::WriteFileAtomic(files.markdown, md);
+    core::WriteFileAtomic(files.json, Json().dump(2) + "\n");
+    core::WriteFileAtomic(files.csv, Csv());
+    return files;
+  }
+
+ private:
+  // Reads every finished cell: cell.json and its eval/<risk>.json files.
+  void Collect() {
+    for (const SuiteCell& c : cells_) {
+      const fs::path dir = CellDir(out_, c);
+      if (!fs::exists(dir / "cell.json")) continue;
+      ++found_;
+      const nlohmann::json cell = nlohmann::json::parse(core::ReadFile(dir / "cell.json"));
+      std::vector<std::string> risks;
+      if (c.method->algo == "rs-diffuser") {
+        risks = spec_.protocol.risks;
+      } else {
+        for (const auto& entry : fs::directory_iterator(dir / "eval")) {
+          if (entry.path().extension() == ".json") {
+            risks.push_back(nlohmann::json::parse(core::ReadFile(entry.path())).at("risk").get<std::string>());
+          }
+        }
+        std::sort(risks.begin(), risks.end());
+      }
+      for (const std::string& risk : risks) {
+        const fs::path file = dir / "eval" / (eval::RiskFileStem(risk) + ".json");
+        RSD_CHECK(fs::exists(file), "cell {} is finished but has no {}; delete {} and rerun `rsd suite run`", c.id,
+                  file.string(), (dir / "cell.json").string());
+        const nlohmann::json e = nlohmann::json::parse(core::ReadFile(file));
+        Row& row = RowFor(c, risk);
+        const nlohmann::json& m = e.at("per_seed").at(0);
+        row.seeds.push_back(c.seed);
+        for (const std::string& metric : kMetrics) row.values[metric].push_back(m.at(metric).get<double>());
+        row.train_cpu_s.push_back(cell.at("train").at("cpu_s").get<double>());
+        row.train_wall_s.push_back(cell.at("train").at("wall_s").get<double>());
+        row.eval_wall_s.push_back(cell.at("eval").at("wall_s").get<double>());
+        row.steps.push_back(cell.at("steps").get<int64_t>());
+        row.blas_kernel = e.value("blas_kernel", "");
+        row.cpu = cell.value("cpu", "");
+        row.options = e.value("options", nlohmann::json::array());
+      }
+    }
+  }
+
+  Row& RowFor(const SuiteCell& c, const std::string& risk) {
+    for (Row& r : rows_) {
+      if (r.dataset == c.dataset_id && r.method == c.method && r.risk == risk) return r;
+    }
+    Row r;
+    r.dataset = c.dataset_id;
+    r.task = c.task;
+    r.quality = c.quality;
+    r.method = c.method;
+    r.risk = risk;
+    rows_.push_back(r);
+    return rows_.back();
+  }
+
+  // The row that represents `method` on `dataset` in Tables 1-2: RS-Diffuser's first protocol
+  // risk, a baseline's own (trained) risk.
+  const Row* TableRow(const std::string& dataset, const SuiteMethod& method) const {
+    for (const Row& r : rows_) {
+      if (r.dataset != dataset || r.method != &method) continue;
+      if (method.algo != "rs-diffuser" || r.risk == spec_.protocol.risks.front()) return &r;
+    }
+    return nullptr;
+  }
+
+  std::string Label(const SuiteMethod& m) const {
+    std::string label = m.label;
+    if (m.privileged) label += " *(privileged: not a standard offline dataset's information)*";
+    else if (m.extra) label += " *(rsd extra, not in the paper)*";
+    return label;
+  }
+
+  // The best value of `metric` among the non-privileged rows of `rows`.
+  std::optional<double> Best(const std::vector<const Row*>& rows, const std::string& metric) const {
+    std::optional<double> best;
+    for (const Row* r : rows) {
+      if (r == nullptr || r->method->privileged) continue;
+      const double v = Value(*r, metric, false);
+      if (!best || Better(metric, v, *best)) best = v;
+    }
+    return best;
+  }
+
+  // Our value (mean ± std over seeds, bold when best) and the paper's in brackets, printed with
+  // the paper's own decimals (one for navigation, none for locomotion).
+  std::string ValueCell(const Row* r, const std::string& metric, int digits, const std::optional<double>& best,
+                        const std::optional<eval::PaperResult>& paper, int paper_digits) const {
+    std::string cell = "—";
+    if (r != nullptr) {
+      cell = Spread(Value(*r, metric, false), Value(*r, metric, true), digits);
+      if (best && !r->method->privileged && Value(*r, metric, false) == *best) cell = "**" + cell + "**";
+    }
+    if (paper) {
+      if (const auto n = PaperMetric(*paper, metric)) cell += " (" + eval::FormatPaperNumber(*n, paper_digits) + ")";
+    }
+    return cell;
+  }
+
+  std::string NavigationTables() const {
+    std::string md;
+    for (const SuiteTask& task : spec_.tasks) {
+      if (!IsNavigation(task.env)) continue;
+      const std::string dataset = task.name + "-" + task.qualities.front();
+      md += fmt::format("## Table 2: {} ({} steps)\n\n", task.env, task.steps);
+      md += "| method | seeds | mean | median | CVaR_0.1 | violations / episode | violations / 100 episodes | goal "
+            "reached | train CPU s / seed |\n|---|---|---|---|---|---|---|---|---|\n";
+      std::vector<const Row*> rows;
+      for (const SuiteMethod& m : spec_.methods) rows.push_back(TableRow(dataset, m));
+      const std::vector<std::string> metrics = {"mean", "median", "cvar_0.1", "violations", "violations_100"};
+      std::map<std::string, std::optional<double>> best;
+      for (const std::string& metric : metrics) best[metric] = Best(rows, metric);
+      for (size_t i = 0; i < spec_.methods.size(); ++i) {
+        const SuiteMethod& m = spec_.methods[i];
+        const Row* r = rows[i];
+        const std::optional<eval::PaperResult> paper =
+            m.extra || m.privileged ? std::nullopt : eval::PaperResultFor(m.algo, task.env, "");
+        md += fmt::format("| {} | {} ", Label(m), r ? static_cast<int>(r->seeds.size()) : 0);
+        for (const std::string& metric : metrics) {
+          md += "| " + ValueCell(r, metric, metric == "violations" ? 2 : metric == "violations_100" ? 1 : 2,
+                                 best.at(metric), paper, 1) + " ";
+        }
+        md += r ? fmt::format("| {:.0f} % | {:.0f} |\n", 100 * r->Mean("goal_reached"), risk::Mean(r->train_cpu_s))
+                : "| — | — |\n";
+      }
+      md += "\nViolations: steps inside the risky region per episode, and the same summed over 100 episodes (the "
+            "paper's tables give the sum; BASELINES.md §0). The paper ran its own data and budget: its numbers are "
+            "context, not a paired comparison.\n\n";
+    }
+    return md;
+  }
+
+  std::string LocomotionTables() const {
+    std::string md;
+    for (const SuiteTask& task : spec_.tasks) {
+      if (IsNavigation(task.env)) continue;
+      md += fmt::format("## Table 1: {} ({} steps)\n\n| method ", task.env, task.steps);
+      std::string rule = "|---";
+      for (const std::string& q : task.qualities) {
+        md += fmt::format("| {} CVaR_0.1 | {} mean | seeds ", q, q);
+        rule += "|---|---|---";
+      }
+      md += "|\n" + rule + "|\n";
+      for (const SuiteMethod& m : spec_.methods) {
+        md += "| " + Label(m) + " ";
+        for (const std::string& q : task.qualities) {
+          const std::string dataset = task.name + "-" + q;
+          std::vector<const Row*> rows;
+          for (const SuiteMethod& other : spec_.methods) rows.push_back(TableRow(dataset, other));
+          const Row* r = TableRow(dataset, m);
+          const std::optional<eval::PaperResult> paper =
+              m.extra || m.privileged ? std::nullopt : eval::PaperResultFor(m.algo, task.env, q);
+          md += "| " + ValueCell(r, "cvar_0.1", 0, Best(rows, "cvar_0.1"), paper, 0) + " | " +
+                ValueCell(r, "mean", 0, Best(rows, "mean"), paper, 0) +
+                fmt::format(" | {} ", r ? static_cast<int>(r->seeds.size()) : 0);
+        }
+        md += "|\n";
+      }
+      md += "\nThe paper's values are on D4RL's data; here every method trains on the dataset this suite made. "
+            "Known problem of the paper's table: in the Walker2d and Hopper \"mixed\" columns several CVaR_0.1 "
+            "values exceed the mean, which no sample of returns allows (BASELINES.md §0).\n\n";
+    }
+    return md;
+  }
+
+  // Risk-aversion order of a risk spec: cvar/var α (small α: averse) < mean < upper α.
+  static double AversionOrder(const std::string& risk) {
+    const size_t colon = risk.find(':');
+    const std::string kind = risk.substr(0, colon);
+    const double alpha = colon == std::string::npos ? 0.0 : std::stod(risk.substr(colon + 1));
+    if (kind == "cvar" || kind == "var") return alpha;
+    if (kind == "mean") return 1.0;
+    if (kind == "upper") return 2.0 - alpha;
+    return 3.0;
+  }
+
+  std::string RiskSweepTables() const {
+    std::string md;
+    for (const SuiteMethod& m : spec_.methods) {
+      if (m.algo != "rs-diffuser" || spec_.protocol.risks.size() < 2) continue;
+      for (const SuiteTask& task : spec_.tasks) {
+        for (const std::string& q : task.qualities) {
+          const std::string dataset = task.name + "-" + q;
+          std::vector<const Row*> rows;
+          for (const std::string& risk : spec_.protocol.risks) {
+            for (const Row& r : rows_) {
+              if (r.dataset == dataset && r.method == &m && r.risk == risk) rows.push_back(&r);
+            }
+          }
+          if (rows.empty()) continue;
+          std::sort(rows.begin(), rows.end(),
+                    [](const Row* a, const Row* b) { return AversionOrder(a->risk) < AversionOrder(b->risk); });
+          const bool nav = IsNavigation(task.env);
+          md += fmt::format("## Table 3: {} risk sweep on {}\n\n", Label(m), dataset);
+          md += fmt::format("| risk (averse → seeking) | seeds | mean | median | CVaR_0.1 | violations / episode | {} |\n",
+                            nav ? "goal reached" : "fell");
+          md += "|---|---|---|---|---|---|---|\n";
+          for (const Row* r : rows) {
+            const std::optional<eval::PaperResult> paper = eval::PaperRiskSweepFor(task.env, q, r->risk);
+            md += fmt::format("| `{}` | {} | {} | {} | {} | {} | {:.0f} % |\n", r->risk, r->seeds.size(),
+                              ValueCell(r, "mean", nav ? 2 : 0, std::nullopt, paper, 0),
+                              ValueCell(r, "median", nav ? 2 : 0, std::nullopt, std::nullopt, 0),
+                              ValueCell(r, "cvar_0.1", nav ? 2 : 0, std::nullopt, paper, 0),
+                              ValueCell(r, "violations", 2, std::nullopt, std::nullopt, 0),
+                              100 * r->Mean(nav ? "goal_reached" : "fell"));
+          }
+          // The dial works when the tail is best at the averse end and violations rise toward the
+          // seeking end.
+          bool cvar_falls = true, violations_rise = true;
+          for (size_t i = 1; i < rows.size(); ++i) {
+            cvar_falls = cvar_falls && rows[i]->Mean("cvar_0.1") <= rows[i - 1]->Mean("cvar_0.1");
+            violations_rise = violations_rise && rows[i]->Mean("violations") >= rows[i - 1]->Mean("violations");
+          }
+          md += fmt::format("\nOrdered from risk-averse to risk-seeking: CVaR_0.1 {} and violations per episode {}.\n\n",
+                            cvar_falls ? "falls (ordered)" : "does **not** fall monotonically",
+                            violations_rise ? "rise (ordered)" : "do **not** rise monotonically");
+        }
+      }
+    }
+    return md;
+  }
+
+  std::string Plots(SuiteReportFiles& files) const {
+    std::string md = "## CVaR_0.1 against mean\n\n";
+    bool any = false;
+    for (const SuiteTask& task : spec_.tasks) {
+      for (const std::string& q : task.qualities) {
+        const std::string dataset = task.name + "-" + q;
+        std::vector<eval::RiskReturnPoint> points;
+        for (const SuiteMethod& m : spec_.methods) {
+          if (const Row* r = TableRow(dataset, m)) {
+            points.push_back({m.label, r->Mean("mean"), r->Std("mean"), r->Mean("cvar_0.1"), r->Std("cvar_0.1"), false});
+          }
+          const auto paper = m.extra || m.privileged ? std::nullopt
+                                                     : eval::PaperResultFor(m.algo, task.env, IsNavigation(task.env) ? "" : q);
+          if (paper && paper->mean && paper->cvar) {
+            points.push_back({m.label, paper->mean->mean, 0, paper->cvar->mean, 0, true});
+          }
+        }
+        if (std::none_of(points.begin(), points.end(), [](const auto& p) { return !p.paper; })) continue;
+        const fs::path png = out_ / "plots" / (dataset + ".png");
+        core::CreateDirectories(png.parent_path());
+        if (eval::PlotRiskReturn(png, points, fmt::format("{} ({} data): final checkpoints, {} episodes per seed", task.env, q, spec_.protocol.episodes))) {
+          md += fmt::format("![{}](plots/{}.png)\n\n", dataset, dataset);
+          files.plots.push_back(png);
+          any = true;
+        }
+      }
+    }
+    if (!any) md += "No pictures (no finished cell yet, or gnuplot is not installed: `scripts/setup-deps.sh`).\n\n";
+    return md;
+  }
+
+  std::string Protocol() const {
+    std::string md = "## Protocol\n\n";
+    md += fmt::format(
+        "- Every method trains on the same dataset per task and quality (below), for the steps in each table's title "
+        "(method overrides listed below), and is evaluated at its **final** checkpoint: no selection on evaluation "
+        "episodes.\n- {} evaluation episodes per seed with evaluation seed {}: the same start states and penalty "
+        "streams for every method, seed and risk (paired comparison).\n- RS-Diffuser's row in Tables 1-2 is `{}`; "
+        "its other risks are in Table 3. Baselines act at the risk they were trained for.\n"
+        "- Rows marked *rsd extra* use a setting the paper does not have; rows marked *privileged* read what a "
+        "standard offline dataset does not hold (e.g. redrawn penalties from `infos/penalty_shift`) and never win a "
+        "column.\n\n",
+        spec_.protocol.episodes, spec_.protocol.eval_seed, spec_.protocol.risks.front());
+    md += "| method | algo | preset | train settings | eval settings | steps | train wall s / seed | train CPU s / "
+          "seed | eval wall s / seed |\n|---|---|---|---|---|---|---|---|---|\n";
+    std::set<std::string> cpus, kernels;
+    for (const SuiteMethod& m : spec_.methods) {
+      std::vector<double> wall, cpu, eval_wall;
+      std::set<int64_t> steps;
+      for (const Row& r : rows_) {
+        if (r.method != &m || (m.algo == "rs-diffuser" && r.risk != spec_.protocol.risks.front())) continue;
+        wall.insert(wall.end(), r.train_wall_s.begin(), r.train_wall_s.end());
+        cpu.insert(cpu.end(), r.train_cpu_s.begin(), r.train_cpu_s.end());
+        eval_wall.insert(eval_wall.end(), r.eval_wall_s.begin(), r.eval_wall_s.end());
+        steps.insert(r.steps.begin(), r.steps.end());
+        if (!r.cpu.empty()) cpus.insert(r.cpu);
+        if (!r.blas_kernel.empty()) kernels.insert(r.blas_kernel);
+      }
+      std::string step_list;
+      for (int64_t s : steps) step_list += (step_list.empty() ? "" : ", ") + std::to_string(s);
+      std::string train_set, eval_args;
+      for (const auto& s : m.train_set) train_set += (train_set.empty() ? "`" : " `") + s + "`";
+      for (const auto& s : m.eval_args) eval_args += (eval_args.empty() ? "`" : " `") + s + "`";
+      md += fmt::format("| {} | {} | `{}` | {} | {} | {} | {} | {} | {} |\n", m.label, m.algo, m.config, train_set,
+                        eval_args, step_list, wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(wall)),
+                        cpu.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(cpu)),
+                        eval_wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(eval_wall)));
+    }
+    md += "\nEach method's complete resolved settings are in its cells' `config.toml` and in `tables.json` "
+          "(`options`).\n\n## Data\n\n| dataset | file | transitions | episodes | return mean | CVaR_0.1 | "
+          "violations / episode | recipe |\n|---|---|---|---|---|---|---|---|\n";
+    for (const SuiteDataset& d : SuiteDatasets(spec_, out_)) {
+      // Any finished cell on this dataset holds its summary (rsd train's dataset.json).
+      for (const SuiteCell& c : cells_) {
+        const fs::path record = CellDir(out_, c) / "dataset.json";
+        if (c.dataset_id != d.id || !fs::exists(record)) continue;
+        const nlohmann::json j = nlohmann::json::parse(core::ReadFile(record));
+        const double episodes = std::max(1.0, j.at("episodes").get<double>());
+        md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {:.2f} | `{}` |\n", d.id, d.path.string(),
+                          j.at("transitions").get<int64_t>(), j.at("episodes").get<int64_t>(),
+                          Minus(fmt::format("{:.2f}", j.at("return_mean").get<double>())),
+                          Minus(fmt::format("{:.2f}", j.at("return_cvar_0.1").get<double>())),
+                          j.at("violations").get<double>() / episodes,
+                          j.value("metadata", nlohmann::json::object()).value("command", std::string("?")));
+        break;
+      }
+    }
+    std::string cpu_list, kernel_list;
+    for (const auto& c : cpus) cpu_list += (cpu_list.empty() ? "" : "; ") + c;
+    for (const auto& k : kernels) kernel_list += (kernel_list.empty() ? "" : ", ") + k;
+    md += fmt::format("\nMachine: {} (BLAS kernels: {}). Each cell ran single-threaded, `--jobs` at a time: CPU "
+                      "seconds are the comparable cost.\n\nMade by `rsd suite report {}` from `suite.toml` and the "
+                      "cells under `cells/`.\n",
+                      cpu_list.empty() ? "—" : cpu_list, kernel_list.empty() ? "—" : kernel_list, out_.string());
+    return md;
+  }
+
+  nlohmann::json Json() const {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const Row& r : rows_) {
+      nlohmann::json metrics;
+      for (const std::string& m : kMetrics) {
+        metrics[m] = {{"mean", r.Mean(m)}, {"std", r.Std(m)}, {"per_seed", r.values.at(m)}};
+      }
+      const auto paper = eval::PaperResultFor(r.method->algo, r.task->env, IsNavigation(r.task->env) ? "" : r.quality);
+      nlohmann::json p = nullptr;
+      if (paper && !r.method->extra && !r.method->privileged) {
+        p = nlohmann::json::object();
+        for (const std::string m : {"mean", "median", "cvar_0.1", "violations_100"}) {
+          if (auto n = PaperMetric(*paper, m)) p[m] = {{"mean", n->mean}, {"std", n->std}};
+        }
+      }
+      rows.push_back({{"dataset", r.dataset},      {"task", r.task->name},       {"env", r.task->env},
+                      {"quality", r.quality},      {"method", r.method->name},   {"label", r.method->label},
+                      {"algo", r.method->algo},    {"risk", r.risk},             {"extra", r.method->extra},
+                      {"privileged", r.method->privileged}, {"seeds", r.seeds},  {"steps", r.steps},
+                      {"metrics", metrics},        {"train_cpu_s", r.train_cpu_s}, {"train_wall_s", r.train_wall_s},
+                      {"eval_wall_s", r.eval_wall_s}, {"blas_kernel", r.blas_kernel}, {"cpu", r.cpu},
+                      {"options", r.options},      {"paper", p}});
+    }
+    return {{"cells_finished", found_},
+            {"cells", cells_.size()},
+            {"protocol",
+             {{"episodes", spec_.protocol.episodes},
+              {"eval_seed", spec_.protocol.eval_seed},
+              {"risks", spec_.protocol.risks},
+              {"checkpoint", "final"}}},
+            {"rows", rows}};
+  }
+
+  std::string Csv() const {
+    std::string csv = "dataset,task,env,quality,method,algo,risk,seeds,metric,mean,std,paper_mean,paper_std\n";
+    for (const Row& r : rows_) {
+      const auto paper = eval::PaperResultFor(r.method->algo, r.task->env, IsNavigation(r.task->env) ? "" : r.quality);
+      for (const std::string& m : kMetrics) {
+        std::optional<eval::PaperNumber> n;
+        if (paper && !r.method->extra && !r.method->privileged) {
+          n = m == "violations" ? std::nullopt : PaperMetric(*paper, m);
+        }
+        csv += fmt::format("{},{},{},{},{},{},{},{},{},{:.6g},{:.6g},{},{}\n", r.dataset, r.task->name, r.task->env,
+                           r.quality, r.method->name, r.method->algo, r.risk, r.seeds.size(), m, r.Mean(m), r.Std(m),
+                           n ? fmt::format("{:.6g}", n->mean) : "", n ? fmt::format("{:.6g}", n->std) : "");
+      }
+    }
+    return csv;
+  }
+
+  fs::path out_;
+  SuiteSpec spec_;
+  std::vector<SuiteCell> cells_;
+  std::vector<Row> rows_;
+  int found_ = 0;
+};
+
+}  // namespace
+
+SuiteReportFiles WriteSuiteReport(const fs::path& out) { return Report(out).Write(); }
+
+}  // namespace rsd::suite

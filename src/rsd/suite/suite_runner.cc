@@ -1,0 +1,497 @@
+#include "rsd/suite/suite_runner.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
+
+#include "rsd/agents/checkpoint_layout.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace rsd::suite {
+namespace {
+
+volatile std::sig_atomic_t g_stop_signal = 0;
+void OnStopSignal(int signal) { g_stop_signal = signal; }
+
+// The CPU the cells ran on, for cell.json (the first "model name" of /proc/cpuinfo).
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const size_t colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(colon + 2);
+    }
+  }
+  return "unknown";
+}
+
+fs::path SelfExecutable() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  RSD_CHECK(!ec, "cannot find the rsd executable (/proc/self/exe): {}; pass --rsd PATH", ec.message());
+  return self;
+}
+
+std::string Quoted(const std::vector<std::string>& argv) {
+  std::string line;
+  for (const std::string& a : argv) {
+    if (!line.empty()) line += ' ';
+    line += a.find_first_of(" \"'") == std::string::npos ? a : "'" + a + "'";
+  }
+  return line;
+}
+
+// What one child process is doing.
+enum class Stage { kCollect, kTrain, kEval };
+const char* StageName(Stage s) { return s == Stage::kCollect ? "collect" : s == Stage::kTrain ? "train" : "eval"; }
+
+struct Job {
+  Stage stage;
+  size_t index;  // into datasets (collect) or cells (train, eval)
+  pid_t pid;
+  Clock::time_point started;
+  fs::path log;
+};
+
+// Starts `argv` (argv[0] = the program) with stdout and stderr appended to `log`, single-threaded,
+// dying with its parent.
+pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
+  core::CreateDirectories(log.parent_path());
+  {
+    std::ofstream header(log, std::ios::app);
+    header << "$ " << Quoted(argv) << "\n";
+  }
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  RSD_CHECK(pid >= 0, "cannot start a process for {}: fork failed", argv.front());
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (getppid() != parent) _exit(1);  // the runner died before prctl took effect
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    const int fd = open(log.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+    if (fd < 0) _exit(127);
+    dup2(fd, 1);
+    dup2(fd, 2);
+    close(fd);
+    // One thread per job: the runner's parallelism is across jobs (set for BLAS and OpenMP too).
+    setenv("OMP_NUM_THREADS", "1", 1);
+    setenv("OPENBLAS_NUM_THREADS", "1", 1);
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv(args.front(), args.data());
+    std::fprintf(stderr, "cannot run %s\n", args.front());
+    _exit(127);
+  }
+  return pid;
+}
+
+// The last non-empty line of a log, for a failure message.
+std::string LastLine(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    if (!line.empty()) last = line;
+  }
+  return last;
+}
+
+std::string Duration(double seconds) {
+  const int64_t s = static_cast<int64_t>(seconds + 0.5);
+  if (s >= 3600) return fmt::format("{}h{:02d}m", s / 3600, (s % 3600) / 60);
+  if (s >= 60) return fmt::format("{}m{:02d}s", s / 60, s % 60);
+  return fmt::format("{}s", s);
+}
+
+// Holds an exclusive lock on <out>/suite.lock while alive: a second runner gets a clear error.
+class SuiteLock {
+ public:
+  explicit SuiteLock(const fs::path& out) {
+    core::CreateDirectories(out);
+    const fs::path path = out / "suite.lock";
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    RSD_CHECK(fd_ >= 0, "cannot open {}", path.string());
+    RSD_CHECK(flock(fd_, LOCK_EX | LOCK_NB) == 0,
+              "another `rsd suite run` is working in {} (it holds {}); wait for it or stop it first", out.string(),
+              path.string());
+  }
+  ~SuiteLock() { close(fd_); }
+  SuiteLock(const SuiteLock&) = delete;
+  SuiteLock& operator=(const SuiteLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+class Runner {
+ public:
+  Runner(const SuiteRunOptions& options, const SuiteSpec& spec)
+      : options_(options),
+        spec_(spec),
+        datasets_(SuiteDatasets(spec, options.out)),
+        cells_(SuiteCells(spec)),
+        rsd_(options.rsd_binary.empty() ? SelfExecutable() : options.rsd_binary),
+        cpu_(CpuModel()) {}
+
+  SuiteRunSummary Run() {
+    CheckInputs();
+    SuiteRunSummary summary;
+    summary.cells = static_cast<int>(cells_.size());
+    for (const SuiteCell& c : cells_) {
+      if (fs::exists(CellDir(options_.out, c) / "cell.json")) ++summary.finished_before;
+    }
+    std::cout << fmt::format("suite {}: {} datasets, {} cells ({} methods × {} datasets × {} seeds), {} finished; "
+                             "{} jobs at a time\n",
+                             options_.suite_file.string(), datasets_.size(), cells_.size(), spec_.methods.size(),
+                             datasets_.size(), spec_.seeds.size(), summary.finished_before, options_.jobs);
+    std::cout.flush();
+    start_ = Clock::now();
+    Clock::time_point last_progress = start_;
+    while (true) {
+      if (g_stop_signal != 0) {
+        StopAll();
+        RSD_CHECK(false, "stopped by signal {}: {} of {} cells finished; run the same command again to continue "
+                  "(finished cells are kept, half-trained ones resume)", static_cast<int>(g_stop_signal),
+                  CountFinished(), cells_.size());
+      }
+      const bool finished = ReapFinished();
+      while (static_cast<int>(running_.size()) < options_.jobs) {
+        if (!StartNext()) break;
+      }
+      if (running_.empty()) break;
+      if (finished) {
+        PrintProgress();
+        last_progress = Clock::now();
+      } else if (std::chrono::duration<double>(Clock::now() - last_progress).count() >= options_.progress_seconds) {
+        PrintProgress();
+        last_progress = Clock::now();
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    summary.finished_now = CountFinished() - summary.finished_before;
+    summary.failed = static_cast<int>(failed_cells_.size());
+    std::cout << fmt::format("suite finished: {} of {} cells done ({} this run), {} failed, {} wall\n",
+                             CountFinished(), cells_.size(), summary.finished_now, summary.failed,
+                             Duration(std::chrono::duration<double>(Clock::now() - start_).count()));
+    for (const auto& [index, log] : failed_cells_) {
+      std::cout << fmt::format("  failed: {} (log: {})\n", cells_[index].id, log.string());
+    }
+    for (const auto& [index, log] : failed_datasets_) {
+      std::cout << fmt::format("  failed: dataset {} (log: {})\n", datasets_[index].id, log.string());
+    }
+    return summary;
+  }
+
+ private:
+  // Everything a cell needs is checked before any process starts.
+  void CheckInputs() const {
+    for (const SuiteDataset& d : datasets_) {
+      RSD_CHECK(!d.given || fs::exists(d.path), "suite task {}: data file {} (quality {}) does not exist",
+                d.task->name, d.path.string(), d.quality);
+      RSD_CHECK(d.task->collect_config.empty() || fs::exists(d.task->collect_config),
+                "suite task {}: collect_config {} does not exist", d.task->name, d.task->collect_config);
+    }
+    for (const SuiteCell& c : cells_) {
+      RSD_CHECK(fs::exists(c.config), "suite method {} on task {}: preset {} does not exist (from config = \"{}\")",
+                c.method->name, c.task->name, c.config.string(), c.method->config);
+    }
+    RSD_CHECK(fs::exists(rsd_), "the rsd program {} does not exist", rsd_.string());
+  }
+
+  const SuiteDataset& DatasetOf(const SuiteCell& c) const {
+    for (const SuiteDataset& d : datasets_) {
+      if (d.id == c.dataset_id) return d;
+    }
+    RSD_CHECK(false, "cell {} has no dataset (this is a bug in rsd)", c.id);
+  }
+  size_t DatasetIndex(const std::string& id) const {
+    for (size_t i = 0; i < datasets_.size(); ++i) {
+      if (datasets_[i].id == id) return i;
+    }
+    return datasets_.size();
+  }
+
+  bool IsRunning(Stage stage, size_t index) const {
+    for (const Job& j : running_) {
+      if (j.index == index && (j.stage == stage || (stage != Stage::kCollect && j.stage != Stage::kCollect))) return true;
+    }
+    return false;
+  }
+
+  int CountFinished() const {
+    int n = 0;
+    for (const SuiteCell& c : cells_) n += fs::exists(CellDir(options_.out, c) / "cell.json") ? 1 : 0;
+    return n;
+  }
+
+  // Starts the next job that can run now: a dataset a waiting cell needs, else a cell's next stage.
+  bool StartNext() {
+    for (size_t i = 0; i < cells_.size(); ++i) {
+      const SuiteCell& c = cells_[i];
+      if (failed_cells_.count(i) || IsRunning(Stage::kTrain, i)) continue;
+      const fs::path dir = CellDir(options_.out, c);
+      if (fs::exists(dir / "cell.json")) continue;
+      const size_t d = DatasetIndex(c.dataset_id);
+      if (failed_datasets_.count(d)) {
+        failed_cells_[i] = failed_datasets_[d];
+        continue;
+      }
+      if (!fs::exists(datasets_[d].path)) {
+        if (IsRunning(Stage::kCollect, d)) continue;  // wait for it
+        StartCollect(d);
+        return true;
+      }
+      if (!fs::exists(dir / "train.json")) {
+        StartTrain(i);
+      } else {
+        StartEval(i);
+      }
+      return true;
+    }
+    return false;
+  }
+
+  void Start(Stage stage, size_t index, const std::vector<std::string>& argv, const fs::path& log) {
+    running_.push_back(Job{stage, index, Spawn(argv, log), Clock::now(), log});
+  }
+
+  void StartCollect(size_t d) {
+    const SuiteDataset& data = datasets_[d];
+    std::vector<std::string> argv = {rsd_.string(), "collect", "--env", data.task->env, "--out", data.path.string()};
+    if (data.quality != "buffer") argv.insert(argv.end(), {"--quality", data.quality});
+    if (!data.task->collect_config.empty()) argv.insert(argv.end(), {"--config", data.task->collect_config});
+    for (const std::string& s : data.task->collect_set) argv.insert(argv.end(), {"--set", s});
+    Start(Stage::kCollect, d, argv, fs::path(data.path.string() + ".log"));
+  }
+
+  void StartTrain(size_t i) {
+    const SuiteCell& c = cells_[i];
+    const fs::path dir = CellDir(options_.out, c);
+    std::vector<std::string> argv = {rsd_.string(), "train",          "--algo", c.method->algo,
+                                     "--data",      DatasetOf(c).path.string(), "--config", c.config.string(),
+                                     "--out",       dir.string(),     "--seeds", std::to_string(c.seed),
+                                     "--set",       fmt::format("train.steps={}", c.steps)};
+    for (const std::string& s : c.method->train_set) argv.insert(argv.end(), {"--set", s});
+    // A half-trained seed continues from its last checkpoint, bit for bit.
+    if (agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed))) argv.push_back("--resume");
+    Start(Stage::kTrain, i, argv, dir / "train.log");
+  }
+
+  void StartEval(size_t i) {
+    const SuiteCell& c = cells_[i];
+    const fs::path dir = CellDir(options_.out, c);
+    std::vector<std::string> argv = {rsd_.string(), "eval", "--run", dir.string(), "--env", c.task->env,
+                                     "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
+                                     std::to_string(spec_.protocol.eval_seed)};
+    if (c.method->algo == "rs-diffuser") {
+      std::string risks;
+      for (const std::string& r : spec_.protocol.risks) risks += (risks.empty() ? "" : ",") + r;
+      argv.insert(argv.end(), {"--risk", risks, "--no-reference"});
+    }
+    argv.insert(argv.end(), c.method->eval_args.begin(), c.method->eval_args.end());
+    Start(Stage::kEval, i, argv, dir / "eval.log");
+  }
+
+  // Collects every finished child; true when one finished.
+  bool ReapFinished() {
+    bool any = false;
+    for (size_t k = 0; k < running_.size();) {
+      int status = 0;
+      rusage usage{};
+      const pid_t done = wait4(running_[k].pid, &status, WNOHANG, &usage);
+      if (done == 0) {
+        ++k;
+        continue;
+      }
+      const Job job = running_[k];
+      running_.erase(running_.begin() + static_cast<long>(k));
+      any = true;
+      const double wall = std::chrono::duration<double>(Clock::now() - job.started).count();
+      const double cpu = static_cast<double>(usage.ru_utime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_utime.tv_usec);
+      const bool ok = done == job.pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      Finished(job, ok, wall, cpu, status);
+    }
+    return any;
+  }
+
+  void Finished(const Job& job, bool ok, double wall, double cpu, int status) {
+    const std::string what = job.stage == Stage::kCollect ? "dataset " + datasets_[job.index].id : cells_[job.index].id;
+    if (!ok) {
+      const std::string how = WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
+                                                  : fmt::format("exit {}", WEXITSTATUS(status));
+      std::cout << fmt::format("failed: {} {} ({}): {}\n  log: {}\n", StageName(job.stage), what, how,
+                               LastLine(job.log), job.log.string());
+      if (g_stop_signal != 0) return;  // stopped by the user: resumable, not a failure
+      if (job.stage == Stage::kCollect) {
+        failed_datasets_[job.index] = job.log;
+      } else {
+        failed_cells_[job.index] = job.log;
+      }
+      return;
+    }
+    std::cout << fmt::format("done: {} {} in {} ({} CPU)\n", StageName(job.stage), what, Duration(wall), Duration(cpu));
+    if (job.stage == Stage::kCollect) return;
+    const SuiteCell& c = cells_[job.index];
+    const fs::path dir = CellDir(options_.out, c);
+    const nlohmann::json stage = {{"wall_s", wall}, {"cpu_s", cpu}, {"log", job.log.filename().string()}};
+    if (job.stage == Stage::kTrain) {
+      core::WriteFileAtomic(dir / "train.json", stage.dump(2) + "\n");
+      return;
+    }
+    const nlohmann::json train = nlohmann::json::parse(core::ReadFile(dir / "train.json"));
+    const nlohmann::json cell = {{"id", c.id},
+                                 {"method", c.method->name},
+                                 {"algo", c.method->algo},
+                                 {"label", c.method->label},
+                                 {"extra", c.method->extra},
+                                 {"privileged", c.method->privileged},
+                                 {"task", c.task->name},
+                                 {"env", c.task->env},
+                                 {"quality", c.quality},
+                                 {"seed", c.seed},
+                                 {"steps", c.steps},
+                                 {"preset", c.config.string()},
+                                 {"train_set", c.method->train_set},
+                                 {"eval_args", c.method->eval_args},
+                                 {"dataset", DatasetOf(c).path.string()},
+                                 {"train", train},
+                                 {"eval", stage},
+                                 {"cpu", cpu_},
+                                 {"jobs", options_.jobs}};
+    core::WriteFileAtomic(dir / "cell.json", cell.dump(2) + "\n");
+  }
+
+  // Estimated wall seconds of a cell from finished ones: the same method and task first, then the
+  // same method scaled by steps, then any cell scaled by steps; empty before any cell finished.
+  std::optional<double> Estimate(const SuiteCell& c) const {
+    double same = 0, method = 0, any = 0;
+    int n_same = 0, n_method = 0, n_any = 0;
+    for (const SuiteCell& other : cells_) {
+      const fs::path file = CellDir(options_.out, other) / "cell.json";
+      if (!fs::exists(file)) continue;
+      const nlohmann::json j = nlohmann::json::parse(core::ReadFile(file));
+      const double wall = j.at("train").at("wall_s").get<double>() + j.at("eval").at("wall_s").get<double>();
+      const double per_step = wall / static_cast<double>(std::max<int64_t>(1, other.steps));
+      if (other.method == c.method && other.task == c.task) {
+        same += wall;
+        ++n_same;
+      }
+      if (other.method == c.method) {
+        method += per_step;
+        ++n_method;
+      }
+      any += per_step;
+      ++n_any;
+    }
+    const double steps = static_cast<double>(c.steps);
+    if (n_same > 0) return same / n_same;
+    if (n_method > 0) return method / n_method * steps;
+    if (n_any > 0) return any / n_any * steps;
+    return std::nullopt;
+  }
+
+  void PrintProgress() const {
+    int finished = 0, waiting = 0;
+    double left = 0;
+    bool known = true;
+    for (size_t i = 0; i < cells_.size(); ++i) {
+      if (fs::exists(CellDir(options_.out, cells_[i]) / "cell.json")) {
+        ++finished;
+        continue;
+      }
+      if (failed_cells_.count(i)) continue;
+      ++waiting;
+      const std::optional<double> e = Estimate(cells_[i]);
+      if (e) {
+        left += *e;
+      } else {
+        known = false;
+      }
+    }
+    std::string running;
+    for (const Job& j : running_) {
+      const double age = std::chrono::duration<double>(Clock::now() - j.started).count();
+      const std::string what = j.stage == Stage::kCollect ? datasets_[j.index].id : cells_[j.index].id;
+      running += fmt::format("{}{} {} {}", running.empty() ? "" : ", ", StageName(j.stage), what, Duration(age));
+      left -= std::min(age, left);
+    }
+    const std::string eta = known ? "≈ " + Duration(left / std::max(1, options_.jobs)) : "after the first cell";
+    std::cout << fmt::format("[{}] cells: {} done, {} running, {} left ({} failed); ETA {} | {}\n",
+                             Duration(std::chrono::duration<double>(Clock::now() - start_).count()), finished,
+                             running_.size(), waiting - static_cast<int>(running_.size()), failed_cells_.size(), eta,
+                             running.empty() ? "idle" : running);
+    std::cout.flush();
+  }
+
+  void StopAll() {
+    for (const Job& j : running_) kill(j.pid, SIGTERM);
+    for (const Job& j : running_) {
+      int status = 0;
+      waitpid(j.pid, &status, 0);
+    }
+    running_.clear();
+  }
+
+  const SuiteRunOptions& options_;
+  const SuiteSpec& spec_;
+  std::vector<SuiteDataset> datasets_;
+  std::vector<SuiteCell> cells_;
+  fs::path rsd_;
+  std::string cpu_;
+  std::vector<Job> running_;
+  std::map<size_t, fs::path> failed_cells_, failed_datasets_;
+  Clock::time_point start_;
+};
+
+}  // namespace
+
+fs::path CellDir(const fs::path& out, const SuiteCell& cell) { return out / "cells" / cell.id; }
+
+SuiteRunSummary RunSuite(const SuiteRunOptions& options) {
+  RSD_CHECK(options.jobs >= 1, "--jobs must be at least 1, got {}", options.jobs);
+  const SuiteSpec spec = LoadSuite(options.suite_file);
+  SuiteLock lock(options.out);
+  // The suite as run, so that `rsd suite report` knows the rows and tasks without the original file.
+  core::WriteFileAtomic(options.out / "suite.toml", core::ReadFile(options.suite_file));
+  g_stop_signal = 0;
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  struct sigaction old_int {}, old_term {};
+  sigaction(SIGINT, &action, &old_int);
+  sigaction(SIGTERM, &action, &old_term);
+  Runner runner(options, spec);
+  try {
+    const SuiteRunSummary summary = runner.Run();
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    return summary;
+  } catch (...) {
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+    throw;
+  }
+}
+
+}  // namespace rsd::suite

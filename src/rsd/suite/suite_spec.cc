@@ -1,0 +1,262 @@
+#include "rsd/suite/suite_spec.h"
+
+#define TOML_EXCEPTIONS 1
+#include <toml++/toml.h>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <set>
+
+#include "rsd/agents/baselines/registry.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+
+namespace fs = std::filesystem;
+
+namespace rsd::suite {
+namespace {
+
+// Every key of `table` must be one of `allowed`: a misspelt key is an error, never ignored.
+void CheckKeys(const toml::table& table, const std::string& where, const std::vector<std::string>& allowed) {
+  for (const auto& [key, value] : table) {
+    const std::string name(key.str());
+    RSD_CHECK(std::find(allowed.begin(), allowed.end(), name) != allowed.end(),
+              "suite {}: unknown key '{}'; the keys there are: {}", where, name, fmt::join(allowed, ", "));
+  }
+}
+
+const toml::table* SubTable(const toml::table& root, const std::string& key, const std::string& where) {
+  const toml::node* node = root.get(key);
+  if (node == nullptr) return nullptr;
+  RSD_CHECK(node->is_table(), "suite {}: '{}' must be a table ([{}])", where, key, key);
+  return node->as_table();
+}
+
+std::string String(const toml::table& t, const std::string& key, const std::string& where, const std::string& fallback,
+                   bool required = false) {
+  const toml::node* node = t.get(key);
+  if (node == nullptr) {
+    RSD_CHECK(!required, "suite {}: '{}' is required", where, key);
+    return fallback;
+  }
+  RSD_CHECK(node->is_string(), "suite {}: '{}' must be a string", where, key);
+  return node->as_string()->get();
+}
+
+int64_t Integer(const toml::table& t, const std::string& key, const std::string& where, int64_t fallback,
+                bool required = false) {
+  const toml::node* node = t.get(key);
+  if (node == nullptr) {
+    RSD_CHECK(!required, "suite {}: '{}' is required", where, key);
+    return fallback;
+  }
+  RSD_CHECK(node->is_integer(), "suite {}: '{}' must be a whole number", where, key);
+  return node->as_integer()->get();
+}
+
+bool Boolean(const toml::table& t, const std::string& key, const std::string& where, bool fallback) {
+  const toml::node* node = t.get(key);
+  if (node == nullptr) return fallback;
+  RSD_CHECK(node->is_boolean(), "suite {}: '{}' must be true or false", where, key);
+  return node->as_boolean()->get();
+}
+
+std::vector<std::string> Strings(const toml::table& t, const std::string& key, const std::string& where,
+                                 const std::vector<std::string>& fallback) {
+  const toml::node* node = t.get(key);
+  if (node == nullptr) return fallback;
+  RSD_CHECK(node->is_array(), "suite {}: '{}' must be a list of strings, e.g. [\"a\", \"b\"]", where, key);
+  std::vector<std::string> out;
+  for (const toml::node& item : *node->as_array()) {
+    RSD_CHECK(item.is_string(), "suite {}: every entry of '{}' must be a string", where, key);
+    out.push_back(item.as_string()->get());
+  }
+  return out;
+}
+
+// A path or a name must not escape its folder or contain characters that break file names.
+void CheckName(const std::string& name, const std::string& what) {
+  RSD_CHECK(!name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_-") == std::string::npos,
+            "suite: {} '{}' must be a non-empty name of lowercase letters, digits, '-' and '_'", what, name);
+}
+
+SuiteTask ParseTask(const std::string& name, const toml::table& t) {
+  const std::string where = fmt::format("[tasks.{}]", name);
+  CheckKeys(t, where, {"env", "qualities", "steps", "collect_config", "collect_set", "data"});
+  CheckName(name, "task name");
+  SuiteTask task;
+  task.name = name;
+  task.env = String(t, "env", where, "", true);
+  const bool navigation = task.env == "risky-pointmass" || task.env == "risky-ant";
+  task.qualities = Strings(t, "qualities", where, navigation ? std::vector<std::string>{"buffer"}
+                                                             : std::vector<std::string>{"medium"});
+  RSD_CHECK(!task.qualities.empty(), "suite {}: 'qualities' lists no data quality", where);
+  for (const std::string& q : task.qualities) {
+    const bool d4rl = q == "medium" || q == "expert" || q == "mixed";
+    RSD_CHECK(q == "buffer" || d4rl,
+              "suite {}: quality '{}' is not one of buffer (CODAC's replay buffer), medium, expert, mixed", where, q);
+    RSD_CHECK(!(navigation && d4rl), "suite {}: {} has one dataset recipe (CODAC's replay buffer); use qualities = "
+              "[\"buffer\"]", where, task.env);
+  }
+  task.steps = Integer(t, "steps", where, 0, true);
+  RSD_CHECK(task.steps >= 1, "suite {}: steps must be at least 1, got {}", where, task.steps);
+  task.collect_config = String(t, "collect_config", where, "");
+  task.collect_set = Strings(t, "collect_set", where, {});
+  if (const toml::table* data = SubTable(t, "data", where)) {
+    for (const auto& [quality, file] : *data) {
+      const std::string q(quality.str());
+      RSD_CHECK(std::find(task.qualities.begin(), task.qualities.end(), q) != task.qualities.end(),
+                "suite {}.data: '{}' is not among this task's qualities ({})", where, q, fmt::join(task.qualities, ", "));
+      RSD_CHECK(file.is_string(), "suite {}.data.{}: must be the path of a dataset", where, q);
+      task.data[q] = file.as_string()->get();
+    }
+  }
+  return task;
+}
+
+SuiteMethod ParseMethod(const std::string& name, const toml::table& t, const std::vector<SuiteTask>& tasks) {
+  const std::string where = fmt::format("[methods.{}]", name);
+  CheckKeys(t, where, {"algo", "label", "config", "train_set", "eval_args", "steps", "extra", "privileged"});
+  CheckName(name, "method name");
+  SuiteMethod m;
+  m.name = name;
+  m.algo = String(t, "algo", where, name);
+  std::vector<std::string> algos = agents::baselines::BaselineNames();
+  algos.insert(algos.begin(), "rs-diffuser");
+  RSD_CHECK(std::find(algos.begin(), algos.end(), m.algo) != algos.end(),
+            "suite {}: algo '{}' is not one of {} (set `algo` when the row's name is not an algorithm)", where,
+            m.algo, fmt::join(algos, ", "));
+  m.label = String(t, "label", where, name);
+  m.config = String(t, "config", where, "", true);
+  m.train_set = Strings(t, "train_set", where, {});
+  m.eval_args = Strings(t, "eval_args", where, {});
+  m.extra = Boolean(t, "extra", where, false);
+  m.privileged = Boolean(t, "privileged", where, false);
+  if (const toml::table* steps = SubTable(t, "steps", where)) {
+    for (const auto& [task, value] : *steps) {
+      const std::string task_name(task.str());
+      RSD_CHECK(std::any_of(tasks.begin(), tasks.end(), [&](const SuiteTask& x) { return x.name == task_name; }),
+                "suite {}.steps: '{}' is not a task of this suite", where, task_name);
+      RSD_CHECK(value.is_integer() && value.as_integer()->get() >= 1,
+                "suite {}.steps.{}: must be a whole number of gradient steps ≥ 1", where, task_name);
+      m.steps[task_name] = value.as_integer()->get();
+    }
+  }
+  for (const std::string& arg : m.eval_args) {
+    RSD_CHECK(arg != "--run" && arg != "--env" && arg != "--episodes" && arg != "--eval-seed",
+              "suite {}: eval_args may not set {}: the suite's protocol sets it for every method", where, arg);
+  }
+  return m;
+}
+
+}  // namespace
+
+std::string ResolveTaskPattern(const std::string& pattern, const std::string& task) {
+  std::string out = pattern;
+  for (size_t at = out.find("{task}"); at != std::string::npos; at = out.find("{task}", at + task.size())) {
+    out.replace(at, 6, task);
+  }
+  return out;
+}
+
+SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    RSD_CHECK(false, "{}: not valid TOML: {} (line {})", source_name, e.description(), e.source().begin.line);
+  }
+  CheckKeys(root, "file", {"suite", "protocol", "tasks", "methods"});
+  SuiteSpec spec;
+  if (const toml::table* s = SubTable(root, "suite", "file")) {
+    CheckKeys(*s, "[suite]", {"description", "seeds"});
+    spec.description = String(*s, "description", "[suite]", "");
+    if (const toml::node* seeds = s->get("seeds")) {
+      RSD_CHECK(seeds->is_array(), "suite [suite]: seeds must be a list of whole numbers, e.g. [0, 1, 2]");
+      for (const toml::node& item : *seeds->as_array()) {
+        RSD_CHECK(item.is_integer() && item.as_integer()->get() >= 0,
+                  "suite [suite]: every seed must be a whole number ≥ 0");
+        spec.seeds.push_back(item.as_integer()->get());
+      }
+    }
+  }
+  if (spec.seeds.empty()) spec.seeds = {0};
+  RSD_CHECK(std::set<int64_t>(spec.seeds.begin(), spec.seeds.end()).size() == spec.seeds.size(),
+            "suite [suite]: seeds lists a seed twice");
+  if (const toml::table* p = SubTable(root, "protocol", "file")) {
+    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks"});
+    spec.protocol.episodes = static_cast<int>(Integer(*p, "episodes", "[protocol]", 100));
+    RSD_CHECK(spec.protocol.episodes >= 1, "suite [protocol]: episodes must be at least 1");
+    const int64_t eval_seed = Integer(*p, "eval_seed", "[protocol]", 1000);
+    RSD_CHECK(eval_seed >= 0, "suite [protocol]: eval_seed must be ≥ 0");
+    spec.protocol.eval_seed = static_cast<uint64_t>(eval_seed);
+    spec.protocol.risks = Strings(*p, "risks", "[protocol]", spec.protocol.risks);
+    RSD_CHECK(!spec.protocol.risks.empty(), "suite [protocol]: risks lists no risk (e.g. [\"cvar:0.1\"])");
+  }
+  const toml::table* tasks = SubTable(root, "tasks", "file");
+  RSD_CHECK(tasks != nullptr && !tasks->empty(), "{}: the suite has no [tasks.<name>] table", source_name);
+  for (const auto& [name, node] : *tasks) {
+    RSD_CHECK(node.is_table(), "suite [tasks]: '{}' must be a table ([tasks.{}])", name.str(), name.str());
+    spec.tasks.push_back(ParseTask(std::string(name.str()), *node.as_table()));
+  }
+  const toml::table* methods = SubTable(root, "methods", "file");
+  RSD_CHECK(methods != nullptr && !methods->empty(), "{}: the suite has no [methods.<name>] table", source_name);
+  for (const auto& [name, node] : *methods) {
+    RSD_CHECK(node.is_table(), "suite [methods]: '{}' must be a table ([methods.{}])", name.str(), name.str());
+    spec.methods.push_back(ParseMethod(std::string(name.str()), *node.as_table(), spec.tasks));
+  }
+  return spec;
+}
+
+SuiteSpec LoadSuite(const fs::path& path) {
+  RSD_CHECK(fs::exists(path), "suite file {} does not exist (the shipped suites are in configs/suites/)",
+            path.string());
+  return ParseSuite(core::ReadFile(path), path.string());
+}
+
+std::vector<SuiteDataset> SuiteDatasets(const SuiteSpec& spec, const fs::path& out) {
+  std::vector<SuiteDataset> datasets;
+  for (const SuiteTask& task : spec.tasks) {
+    for (const std::string& quality : task.qualities) {
+      SuiteDataset d;
+      d.id = task.name + "-" + quality;
+      d.task = &task;
+      d.quality = quality;
+      const auto given = task.data.find(quality);
+      d.given = given != task.data.end();
+      d.path = d.given ? fs::path(given->second) : out / "data" / (d.id + ".h5");
+      datasets.push_back(d);
+    }
+  }
+  return datasets;
+}
+
+std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec) {
+  std::vector<SuiteCell> cells;
+  // Seed-major order: the first seed of every cell finishes before the second starts, so a suite
+  // stopped early still has a result in every table cell.
+  for (int64_t seed : spec.seeds) {
+    for (const SuiteTask& task : spec.tasks) {
+      for (const std::string& quality : task.qualities) {
+        for (const SuiteMethod& method : spec.methods) {
+          SuiteCell c;
+          c.task = &task;
+          c.method = &method;
+          c.quality = quality;
+          c.seed = seed;
+          const auto steps = method.steps.find(task.name);
+          c.steps = steps == method.steps.end() ? task.steps : steps->second;
+          c.dataset_id = task.name + "-" + quality;
+          c.id = fmt::format("{}/{}/s{}", c.dataset_id, method.name, seed);
+          c.config = ResolveTaskPattern(method.config, task.name);
+          cells.push_back(c);
+        }
+      }
+    }
+  }
+  return cells;
+}
+
+}  // namespace rsd::suite

@@ -1,0 +1,104 @@
+// A suite: the paper's comparison as one file — algorithms × tasks × data qualities × seeds, the
+// training budget and one evaluation protocol — expanded into independent cells (one trained seed
+// of one method on one dataset, evaluated). `rsd suite run` executes the cells, `rsd suite report`
+// turns them into the paper's Tables 1-3. configs/suites/*.toml are the shipped suites; the format:
+//
+//   [suite]
+//   seeds = [0, 1, 2, 3, 4]
+//   [protocol]                       # the same for every method
+//   episodes = 100
+//   eval_seed = 1000
+//   risks = ["cvar:0.1", "mean", "upper:0.1"]   # RS-Diffuser's sweep; the first is its table row
+//   [tasks.pointmass]
+//   env = "risky-pointmass"
+//   qualities = ["buffer"]           # "buffer": CODAC's replay buffer; medium / expert / mixed: D4RL's
+//   steps = 10000                    # gradient steps, the same for every method
+//   collect_set = ["sac.initial_alpha=0.1"]
+//   [methods.cql]                    # a table row; `algo` defaults to the row's name
+//   config = "configs/baselines/cql_{task}_cpu.toml"
+//
+// Every key is checked: an unknown one is an error that lists the keys the table takes.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace rsd::suite {
+
+// One task: an environment and the data qualities it is run on.
+struct SuiteTask {
+  std::string name;  // the key under [tasks]; also fills "{task}" in preset paths
+  std::string env;
+  std::vector<std::string> qualities;          // "buffer" or medium / expert / mixed
+  int64_t steps = 0;                           // gradient steps for every method
+  std::string collect_config;                  // rsd collect --config ("" : none)
+  std::vector<std::string> collect_set;        // rsd collect --set …
+  std::map<std::string, std::string> data;     // quality → an existing dataset to use instead of collecting
+};
+
+// One row of the tables: an algorithm with its preset and settings.
+struct SuiteMethod {
+  std::string name;   // the key under [methods]
+  std::string algo;   // rsd train --algo
+  std::string label;  // how the tables name the row
+  std::string config; // preset path; "{task}" is replaced by the task's name
+  std::vector<std::string> train_set;  // extra rsd train --set
+  std::vector<std::string> eval_args;  // extra rsd eval arguments
+  std::map<std::string, int64_t> steps;  // task → steps, replacing the task's budget for this row
+  // Rows that are not the paper's method as published: `extra` (a setting the paper does not have,
+  // e.g. a ranking critic) or `privileged` (reads what a standard offline dataset does not hold,
+  // e.g. redrawn penalties). Both are labelled rows; privileged rows never win a column.
+  bool extra = false;
+  bool privileged = false;
+};
+
+struct SuiteProtocol {
+  int episodes = 100;
+  uint64_t eval_seed = 1000;
+  std::vector<std::string> risks = {"cvar:0.1"};  // RS-Diffuser's; the first is its table row
+};
+
+struct SuiteSpec {
+  std::string description;
+  std::vector<int64_t> seeds;
+  SuiteProtocol protocol;
+  std::vector<SuiteTask> tasks;      // in file order
+  std::vector<SuiteMethod> methods;  // in file order
+};
+
+// One dataset the suite needs: collected once, shared by every method and seed (paired comparison).
+struct SuiteDataset {
+  std::string id;  // "<task>-<quality>"
+  const SuiteTask* task = nullptr;
+  std::string quality;
+  std::filesystem::path path;  // where it is (given) or will be written
+  bool given = false;          // an existing file named by the suite
+};
+
+// One cell: one method, one dataset, one seed.
+struct SuiteCell {
+  std::string id;  // "<task>-<quality>/<method>/s<seed>": also its folder under <out>/cells/
+  const SuiteTask* task = nullptr;
+  const SuiteMethod* method = nullptr;
+  std::string quality;
+  int64_t seed = 0;
+  int64_t steps = 0;
+  std::string dataset_id;
+  std::filesystem::path config;  // the preset, "{task}" resolved
+};
+
+SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_name);
+SuiteSpec LoadSuite(const std::filesystem::path& path);
+
+// The datasets of a suite whose results live under `out`: out/data/<task>-<quality>.h5 unless the
+// suite names an existing file. Relative paths are relative to the working directory.
+std::vector<SuiteDataset> SuiteDatasets(const SuiteSpec& spec, const std::filesystem::path& out);
+std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec);
+
+// "configs/baselines/cql_{task}_cpu.toml" with task "hopper" → "configs/baselines/cql_hopper_cpu.toml".
+std::string ResolveTaskPattern(const std::string& pattern, const std::string& task);
+
+}  // namespace rsd::suite
