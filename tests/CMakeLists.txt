@@ -66,3 +66,6 @@ target_link_libraries(rsd_baselines_tests PRIVATE rsd::baselines)
 target_compile_definitions(rsd_baselines_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 rsd_add_test_binary(rsd_baselines_slow_tests slow baselines/baselines_slow_test.cc)
 target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)
+# `rsd suite`: the suite file's checks and the real runner on a tiny suite.
+rsd_add_binary_test(rsd_suite_test Suite 200 cli/suite_test.cc)
+target_link_libraries(rsd_suite_test PRIVATE rsd::suite)

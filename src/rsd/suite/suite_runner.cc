@@ -161,10 +161,9 @@ class Runner {
     for (const SuiteCell& c : cells_) {
       if (fs::exists(CellDir(options_.out, c) / "cell.json")) ++summary.finished_before;
     }
-    std::cout << fmt::format("suite {}: {} datasets, {} cells ({} methods × {} datasets × {} seeds), {} finished; "
-                             "{} jobs at a time\n",
+    std::cout << fmt::format("suite {}: {} datasets, {} cells ({} methods), {} finished; {} jobs at a time\n",
                              options_.suite_file.string(), datasets_.size(), cells_.size(), spec_.methods.size(),
-                             datasets_.size(), spec_.seeds.size(), summary.finished_before, options_.jobs);
+                             summary.finished_before, options_.jobs);
     std::cout.flush();
     start_ = Clock::now();
     Clock::time_point last_progress = start_;

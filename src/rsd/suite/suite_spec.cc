@@ -12,6 +12,7 @@
 #include "rsd/agents/baselines/registry.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
+#include "rsd/risk/risk_measure.h"
 
 namespace fs = std::filesystem;
 
@@ -82,9 +83,26 @@ void CheckName(const std::string& name, const std::string& what) {
             "suite: {} '{}' must be a non-empty name of lowercase letters, digits, '-' and '_'", what, name);
 }
 
+// A list of distinct training seeds, e.g. [0, 1, 2].
+std::vector<int64_t> Seeds(const toml::table& t, const std::string& where) {
+  std::vector<int64_t> seeds;
+  if (const toml::node* node = t.get("seeds")) {
+    RSD_CHECK(node->is_array(), "suite {}: seeds must be a list of whole numbers, e.g. [0, 1, 2]", where);
+    for (const toml::node& item : *node->as_array()) {
+      RSD_CHECK(item.is_integer() && item.as_integer()->get() >= 0, "suite {}: every seed must be a whole number ≥ 0",
+                where);
+      seeds.push_back(item.as_integer()->get());
+    }
+    RSD_CHECK(!seeds.empty(), "suite {}: seeds lists no seed", where);
+  }
+  RSD_CHECK(std::set<int64_t>(seeds.begin(), seeds.end()).size() == seeds.size(), "suite {}: seeds lists a seed twice",
+            where);
+  return seeds;
+}
+
 SuiteTask ParseTask(const std::string& name, const toml::table& t) {
   const std::string where = fmt::format("[tasks.{}]", name);
-  CheckKeys(t, where, {"env", "qualities", "steps", "collect_config", "collect_set", "data"});
+  CheckKeys(t, where, {"env", "qualities", "steps", "seeds", "collect_config", "collect_set", "data"});
   CheckName(name, "task name");
   SuiteTask task;
   task.name = name;
@@ -102,6 +120,7 @@ SuiteTask ParseTask(const std::string& name, const toml::table& t) {
   }
   task.steps = Integer(t, "steps", where, 0, true);
   RSD_CHECK(task.steps >= 1, "suite {}: steps must be at least 1, got {}", where, task.steps);
+  task.seeds = Seeds(t, where);
   task.collect_config = String(t, "collect_config", where, "");
   task.collect_set = Strings(t, "collect_set", where, {});
   if (const toml::table* data = SubTable(t, "data", where)) {
@@ -151,6 +170,17 @@ SuiteMethod ParseMethod(const std::string& name, const toml::table& t, const std
   return m;
 }
 
+// A table's entries in the order the file writes them (toml++ keeps keys sorted): the tables'
+// rows follow the suite file.
+std::vector<std::pair<std::string, const toml::node*>> InFileOrder(const toml::table& table) {
+  std::vector<std::pair<std::string, const toml::node*>> entries;
+  for (const auto& [key, node] : table) entries.emplace_back(std::string(key.str()), &node);
+  std::stable_sort(entries.begin(), entries.end(), [](const auto& a, const auto& b) {
+    return a.second->source().begin.line < b.second->source().begin.line;
+  });
+  return entries;
+}
+
 }  // namespace
 
 std::string ResolveTaskPattern(const std::string& pattern, const std::string& task) {
@@ -173,18 +203,9 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
   if (const toml::table* s = SubTable(root, "suite", "file")) {
     CheckKeys(*s, "[suite]", {"description", "seeds"});
     spec.description = String(*s, "description", "[suite]", "");
-    if (const toml::node* seeds = s->get("seeds")) {
-      RSD_CHECK(seeds->is_array(), "suite [suite]: seeds must be a list of whole numbers, e.g. [0, 1, 2]");
-      for (const toml::node& item : *seeds->as_array()) {
-        RSD_CHECK(item.is_integer() && item.as_integer()->get() >= 0,
-                  "suite [suite]: every seed must be a whole number ≥ 0");
-        spec.seeds.push_back(item.as_integer()->get());
-      }
-    }
+    spec.seeds = Seeds(*s, "[suite]");
   }
   if (spec.seeds.empty()) spec.seeds = {0};
-  RSD_CHECK(std::set<int64_t>(spec.seeds.begin(), spec.seeds.end()).size() == spec.seeds.size(),
-            "suite [suite]: seeds lists a seed twice");
   if (const toml::table* p = SubTable(root, "protocol", "file")) {
     CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks"});
     spec.protocol.episodes = static_cast<int>(Integer(*p, "episodes", "[protocol]", 100));
@@ -194,18 +215,19 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
     spec.protocol.eval_seed = static_cast<uint64_t>(eval_seed);
     spec.protocol.risks = Strings(*p, "risks", "[protocol]", spec.protocol.risks);
     RSD_CHECK(!spec.protocol.risks.empty(), "suite [protocol]: risks lists no risk (e.g. [\"cvar:0.1\"])");
+    for (const std::string& r : spec.protocol.risks) risk::ParseRisk(r);  // a bad spec fails before any work
   }
   const toml::table* tasks = SubTable(root, "tasks", "file");
   RSD_CHECK(tasks != nullptr && !tasks->empty(), "{}: the suite has no [tasks.<name>] table", source_name);
-  for (const auto& [name, node] : *tasks) {
-    RSD_CHECK(node.is_table(), "suite [tasks]: '{}' must be a table ([tasks.{}])", name.str(), name.str());
-    spec.tasks.push_back(ParseTask(std::string(name.str()), *node.as_table()));
+  for (const auto& [name, node] : InFileOrder(*tasks)) {
+    RSD_CHECK(node->is_table(), "suite [tasks]: '{}' must be a table ([tasks.{}])", name, name);
+    spec.tasks.push_back(ParseTask(name, *node->as_table()));
   }
   const toml::table* methods = SubTable(root, "methods", "file");
   RSD_CHECK(methods != nullptr && !methods->empty(), "{}: the suite has no [methods.<name>] table", source_name);
-  for (const auto& [name, node] : *methods) {
-    RSD_CHECK(node.is_table(), "suite [methods]: '{}' must be a table ([methods.{}])", name.str(), name.str());
-    spec.methods.push_back(ParseMethod(std::string(name.str()), *node.as_table(), spec.tasks));
+  for (const auto& [name, node] : InFileOrder(*methods)) {
+    RSD_CHECK(node->is_table(), "suite [methods]: '{}' must be a table ([methods.{}])", name, name);
+    spec.methods.push_back(ParseMethod(name, *node->as_table(), spec.tasks));
   }
   return spec;
 }
@@ -237,8 +259,14 @@ std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec) {
   std::vector<SuiteCell> cells;
   // Seed-major order: the first seed of every cell finishes before the second starts, so a suite
   // stopped early still has a result in every table cell.
-  for (int64_t seed : spec.seeds) {
+  std::vector<int64_t> all_seeds = spec.seeds;
+  for (const SuiteTask& task : spec.tasks) all_seeds.insert(all_seeds.end(), task.seeds.begin(), task.seeds.end());
+  std::sort(all_seeds.begin(), all_seeds.end());
+  all_seeds.erase(std::unique(all_seeds.begin(), all_seeds.end()), all_seeds.end());
+  for (int64_t seed : all_seeds) {
     for (const SuiteTask& task : spec.tasks) {
+      const std::vector<int64_t>& seeds = task.seeds.empty() ? spec.seeds : task.seeds;
+      if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) continue;
       for (const std::string& quality : task.qualities) {
         for (const SuiteMethod& method : spec.methods) {
           SuiteCell c;

@@ -13,6 +13,7 @@
 //   env = "risky-pointmass"
 //   qualities = ["buffer"]           # "buffer": CODAC's replay buffer; medium / expert / mixed: D4RL's
 //   steps = 10000                    # gradient steps, the same for every method
+//   seeds = [0, 1, 2]                # optional: this task's seeds instead of [suite] seeds
 //   collect_set = ["sac.initial_alpha=0.1"]
 //   [methods.cql]                    # a table row; `algo` defaults to the row's name
 //   config = "configs/baselines/cql_{task}_cpu.toml"
@@ -34,6 +35,7 @@ struct SuiteTask {
   std::string env;
   std::vector<std::string> qualities;          // "buffer" or medium / expert / mixed
   int64_t steps = 0;                           // gradient steps for every method
+  std::vector<int64_t> seeds;                  // training seeds; empty: the suite's
   std::string collect_config;                  // rsd collect --config ("" : none)
   std::vector<std::string> collect_set;        // rsd collect --set …
   std::map<std::string, std::string> data;     // quality → an existing dataset to use instead of collecting

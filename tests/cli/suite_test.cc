@@ -1,0 +1,276 @@
+// `rsd suite`: the suite file's checks and expansion, and the real runner on a tiny suite.
+//
+// Properties:
+//   - a suite file's mistakes are errors that name the key or value (never a silent default);
+//   - cells expand as methods × tasks × qualities × seeds, in the file's row order, with per-task
+//     seeds and per-method step budgets;
+//   - `rsd suite run` trains and evaluates every cell, and the report's numbers are exactly the mean
+//     and std over the cells' own evaluation files;
+//   - a rerun recomputes nothing; a half-trained cell resumes and ends with the same evaluation as
+//     an uninterrupted one; a second runner on the same folder is refused; a SIGKILLed runner leaves
+//     no child process behind; a failing cell is reported with its log while the others finish.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
+#include "rsd/risk/return_metrics.h"
+#include "rsd/suite/suite_spec.h"
+#include "test_util.h"
+
+namespace rsd {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+std::string ErrorOf(const std::string& toml) {
+  try {
+    suite::ParseSuite(toml, "test.toml");
+  } catch (const Error& e) {
+    return e.message();
+  }
+  return "";
+}
+
+const char* kMinimal = R"(
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 10
+[methods.cql]
+config = "c.toml"
+)";
+
+TEST(SuiteSpec, MistakesAreErrorsThatNameTheKey) {
+  EXPECT_EQ(ErrorOf(kMinimal), "");
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\nepisode = 5\n").find("unknown key 'episode'"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[methods.x]\nalgo = \"cq\"\nconfig = \"c\"\n").find("algo 'cq' is not one of"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("[tasks.h]\nenv = \"risky-hopper\"\nqualities = [\"good\"]\nsteps = 1\n[methods.cql]\nconfig = \"c\"\n")
+                .find("quality 'good'"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("[tasks.p]\nenv = \"risky-pointmass\"\nqualities = [\"medium\"]\nsteps = 1\n[methods.cql]\nconfig = \"c\"\n")
+                .find("one dataset recipe"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\nrisks = [\"cvar:7\"]\n"), "");
+  EXPECT_NE(ErrorOf("[tasks.p]\nenv = \"risky-pointmass\"\n[methods.cql]\nconfig = \"c\"\n").find("'steps' is required"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[suite]\nseeds = [1, 1]\n").find("twice"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[methods.y]\nconfig = \"c\"\nalgo = \"cql\"\neval_args = [\"--episodes\", \"3\"]\n")
+                .find("protocol sets it"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf("[tasks.p\n").find("not valid TOML"), std::string::npos);
+}
+
+TEST(SuiteSpec, CellsAreMethodsByDatasetsBySeedsInFileOrder) {
+  const suite::SuiteSpec spec = suite::ParseSuite(R"(
+[suite]
+seeds = [0, 1]
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 100
+[tasks.hopper]
+env = "risky-hopper"
+qualities = ["medium", "mixed"]
+steps = 500
+seeds = [0]
+[methods.udac]
+config = "configs/baselines/udac_{task}_cpu.toml"
+steps = { hopper = 50 }
+[methods.cql]
+config = "configs/baselines/cql_{task}_cpu.toml"
+)", "test.toml");
+  ASSERT_EQ(spec.methods.size(), 2U);
+  EXPECT_EQ(spec.methods[0].name, "udac");  // file order, not alphabetical
+  const std::vector<suite::SuiteCell> cells = suite::SuiteCells(spec);
+  // pointmass: 2 methods × 2 seeds; hopper: 2 methods × 2 qualities × 1 seed.
+  ASSERT_EQ(cells.size(), 8U);
+  EXPECT_EQ(cells[0].id, "pointmass-buffer/udac/s0");
+  EXPECT_EQ(cells[0].steps, 100);
+  EXPECT_EQ(cells[2].id, "hopper-medium/udac/s0");
+  EXPECT_EQ(cells[2].steps, 50);  // the method's own budget for hopper
+  EXPECT_EQ(cells[3].steps, 500);
+  EXPECT_EQ(cells[3].config, "configs/baselines/cql_hopper_cpu.toml");
+  EXPECT_EQ(cells.back().id, "pointmass-buffer/cql/s1");
+  const std::vector<suite::SuiteDataset> data = suite::SuiteDatasets(spec, "out");
+  ASSERT_EQ(data.size(), 3U);
+  EXPECT_EQ(data[2].path, fs::path("out/data/hopper-mixed.h5"));
+}
+
+// `rsd ARGS` in the background (the shell execs rsd, so the pid is rsd's own).
+pid_t Spawn(const std::string& arguments, const fs::path& log) {
+  const std::string command = "exec " + std::string(RSD_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+int RunRsd(const std::string& arguments, const fs::path& log) {
+  int status = 0;
+  waitpid(Spawn(arguments, log), &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Processes other than this test whose command line mentions `text`.
+int ProcessesMentioning(const std::string& text) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos || std::stoi(name) == getpid()) continue;
+    std::ifstream in(entry.path() / "cmdline");
+    std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (cmdline.find(text) != std::string::npos && cmdline.find("suite_test") == std::string::npos) ++n;
+  }
+  return n;
+}
+
+// A tiny suite: CQL and RS-Diffuser, two seeds, a few steps, on `data` (collected when empty).
+std::string TinySuite(const std::string& data, int cql_steps = 4, const std::string& cql_extra = "") {
+  std::string toml = R"(
+[suite]
+seeds = [0, 1]
+[protocol]
+episodes = 3
+risks = ["cvar:0.1", "mean", "upper:0.1"]
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 4
+collect_set = ["collect.total_steps=300", "collect.random_steps=200", "sac.hidden=32", "sac.batch=32"]
+)";
+  if (!data.empty()) toml += "data = { buffer = \"" + data + "\" }\n";
+  toml += fmt::format(R"(
+[methods.cql]
+label = "CQL"
+config = "{}/configs/baselines/cql_{{task}}_cpu.toml"
+train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"{}]
+steps = {{ pointmass = {} }}
+[methods.rs-diffuser]
+label = "RS-Diffuser"
+config = "{}/configs/{{task}}_cpu.toml"
+train_set = ["train.batch=8", "model.horizon=4", "model.planner_d_model=16", "model.critic_d_model=16",
+             "train.checkpoint_every=2", "model.ranking_critic=none"]
+eval_args = ["--steps", "2", "--candidates", "1"]
+)", RSD_SOURCE_DIR, cql_extra, cql_steps, RSD_SOURCE_DIR);
+  return toml;
+}
+
+nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(core::ReadFile(path)); }
+
+TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsResume) {
+  testing::TempDir dir;
+  const fs::path a = dir / "a";
+  core::WriteFileAtomic(dir / "tiny.toml", TinySuite(""));
+  ASSERT_EQ(RunRsd("suite run " + (dir / "tiny.toml").string() + " --out " + a.string() + " --jobs 2", dir / "a.log"), 0)
+      << core::ReadFile(dir / "a.log");
+  for (const char* cell : {"cql/s0", "cql/s1", "rs-diffuser/s0", "rs-diffuser/s1"}) {
+    ASSERT_TRUE(fs::exists(a / "cells/pointmass-buffer" / cell / "cell.json")) << cell;
+  }
+  // Every row of tables.json: mean and std over the two cells' own per-seed values.
+  const nlohmann::json tables = ReadJson(a / "tables.json");
+  ASSERT_EQ(tables.at("rows").size(), 4U);  // CQL at its risk, RS-Diffuser at three
+  for (const nlohmann::json& row : tables.at("rows")) {
+    EXPECT_EQ(row.at("seeds"), nlohmann::json({0, 1}));
+    const std::string stem = row.at("risk").get<std::string>() == "cvar:0.1"    ? "cvar_0.1"
+                             : row.at("risk").get<std::string>() == "upper:0.1" ? "upper_0.1"
+                                                                                 : "mean";
+    for (const char* metric : {"mean", "cvar_0.1", "violations"}) {
+      std::vector<double> values;
+      for (int seed : {0, 1}) {
+        const fs::path e = a / "cells/pointmass-buffer" / row.at("method").get<std::string>() /
+                           fmt::format("s{}", seed) / "eval" / (stem + ".json");
+        values.push_back(ReadJson(e).at("per_seed").at(0).at(metric).get<double>());
+      }
+      EXPECT_DOUBLE_EQ(row.at("metrics").at(metric).at("mean").get<double>(), risk::Mean(values)) << metric;
+      EXPECT_DOUBLE_EQ(row.at("metrics").at(metric).at("std").get<double>(), risk::StdDev(values)) << metric;
+    }
+  }
+  const std::string md = core::ReadFile(a / "tables.md");
+  EXPECT_NE(md.find("## Table 2: risky-pointmass"), std::string::npos) << md;
+  EXPECT_NE(md.find("| CQL | 2 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("(−7.5 ± 2.0)"), std::string::npos) << md;  // the paper's CQL mean beside ours
+  EXPECT_NE(md.find("## Table 3: RS-Diffuser risk sweep"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(a / "tables.csv"));
+
+  // A rerun finds everything finished and touches no cell.
+  const std::string cell_before = core::ReadFile(a / "cells/pointmass-buffer/cql/s1/cell.json");
+  const std::string log_before = core::ReadFile(a / "cells/pointmass-buffer/cql/s1/train.log");
+  ASSERT_EQ(RunRsd("suite run " + (dir / "tiny.toml").string() + " --out " + a.string(), dir / "a2.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "a2.log").find("4 of 4 cells done (0 this run)"), std::string::npos)
+      << core::ReadFile(dir / "a2.log");
+  EXPECT_EQ(core::ReadFile(a / "cells/pointmass-buffer/cql/s1/cell.json"), cell_before);
+  EXPECT_EQ(core::ReadFile(a / "cells/pointmass-buffer/cql/s1/train.log"), log_before);
+
+  // A half-trained cell (2 of 4 steps, as a killed run leaves it) resumes to the same result.
+  const fs::path b = dir / "b";
+  const std::string data = (a / "data/pointmass-buffer.h5").string();
+  core::WriteFileAtomic(dir / "tiny_b.toml", TinySuite(data));
+  ASSERT_EQ(RunRsd("train --algo cql --data " + data + " --config " RSD_SOURCE_DIR
+                "/configs/baselines/cql_pointmass_cpu.toml --out " + (b / "cells/pointmass-buffer/cql/s0").string() +
+                " --seeds 0 --set train.steps=2 --set cql.hidden=16 --set train.batch=16 --set train.checkpoint_every=2",
+                dir / "b0.log"), 0) << core::ReadFile(dir / "b0.log");
+  ASSERT_EQ(RunRsd("suite run " + (dir / "tiny_b.toml").string() + " --out " + b.string(), dir / "b.log"), 0)
+      << core::ReadFile(dir / "b.log");
+  EXPECT_NE(core::ReadFile(b / "cells/pointmass-buffer/cql/s0/train.log").find("--resume"), std::string::npos);
+  for (const char* cell : {"cql/s0", "rs-diffuser/s1"}) {
+    const std::string stem = std::string(cell).rfind("cql", 0) == 0 ? "mean" : "cvar_0.1";
+    nlohmann::json ea = ReadJson(a / "cells/pointmass-buffer" / cell / "eval" / (stem + ".json")).at("per_seed").at(0);
+    nlohmann::json eb = ReadJson(b / "cells/pointmass-buffer" / cell / "eval" / (stem + ".json")).at("per_seed").at(0);
+    ea.erase("seconds");  // wall time, the only field allowed to differ
+    eb.erase("seconds");
+    EXPECT_EQ(ea, eb) << cell;
+  }
+}
+
+TEST(SuiteRun, SecondRunnerIsRefusedKilledRunnerLeavesNoChildFailuresAreReported) {
+  testing::TempDir dir;
+  // Data first (quick), then a suite whose CQL cells take long enough to be caught running.
+  ASSERT_EQ(RunRsd("collect --env risky-pointmass --out " + (dir / "pm.h5").string() +
+                " --set collect.total_steps=300 --set collect.random_steps=200 --set sac.hidden=32 --set sac.batch=32",
+                dir / "c.log"), 0);
+  const fs::path out = dir / "k";
+  core::WriteFileAtomic(dir / "slow.toml", TinySuite((dir / "pm.h5").string(), 100000));
+  const pid_t runner = Spawn("suite run " + (dir / "slow.toml").string() + " --out " + out.string(), dir / "k.log");
+  const fs::path train_log = out / "cells/pointmass-buffer/cql/s0/train.log";
+  const Clock::time_point start = Clock::now();
+  while (!fs::exists(out / "cells/pointmass-buffer/cql/s0/seed_0/checkpoints/latest") &&
+         Clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_TRUE(fs::exists(train_log)) << core::ReadFile(dir / "k.log");
+  EXPECT_NE(RunRsd("suite run " + (dir / "slow.toml").string() + " --out " + out.string(), dir / "k2.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "k2.log").find("another `rsd suite run` is working"), std::string::npos)
+      << core::ReadFile(dir / "k2.log");
+  kill(runner, SIGKILL);
+  waitpid(runner, nullptr, 0);
+  // Its children die with it (PR_SET_PDEATHSIG): nothing keeps writing into the folder.
+  const Clock::time_point killed = Clock::now();
+  while (ProcessesMentioning(out.string()) > 0 && Clock::now() - killed < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  EXPECT_EQ(ProcessesMentioning(out.string()), 0);
+
+  // A cell that fails (a misspelt setting) is named with its log; the other cells still finish.
+  const fs::path f = dir / "f";
+  core::WriteFileAtomic(dir / "bad.toml", TinySuite((dir / "pm.h5").string(), 4, ", \"cql.hiden=3\""));
+  EXPECT_NE(RunRsd("suite run " + (dir / "bad.toml").string() + " --out " + f.string(), dir / "f.log"), 0);
+  const std::string log = core::ReadFile(dir / "f.log");
+  EXPECT_NE(log.find("failed: train pointmass-buffer/cql/s0"), std::string::npos) << log;
+  EXPECT_NE(log.find("cql.hiden"), std::string::npos) << log;
+  EXPECT_TRUE(fs::exists(f / "cells/pointmass-buffer/rs-diffuser/s1/cell.json")) << log;
+  EXPECT_NE(log.find("2 of 4 cells failed"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace rsd
