@@ -69,6 +69,7 @@ TEST(SuiteSpec, MistakesAreErrorsThatNameTheKey) {
                 .find("protocol sets it"),
             std::string::npos);
   EXPECT_NE(ErrorOf("[tasks.p\n").find("not valid TOML"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\ncurve = [1.5]\n").find("fraction"), std::string::npos);
 }
 
 TEST(SuiteSpec, CellsAreMethodsByDatasetsBySeedsInFileOrder) {
@@ -101,6 +102,10 @@ config = "configs/baselines/cql_{task}_cpu.toml"
   EXPECT_EQ(cells[3].steps, 500);
   EXPECT_EQ(cells[3].config, "configs/baselines/cql_hopper_cpu.toml");
   EXPECT_EQ(cells.back().id, "pointmass-buffer/cql/s1");
+  // Learning-curve points: the saved checkpoint nearest the fraction, never the final one.
+  EXPECT_EQ(suite::NearestCheckpoint({1000, 2000, 3000, 4000}, 0.5, 4000), 2000);
+  EXPECT_EQ(suite::NearestCheckpoint({1000, 3000, 4000}, 0.6, 4000), 3000);
+  EXPECT_EQ(suite::NearestCheckpoint({4000}, 0.9, 4000), -1);
   const std::vector<suite::SuiteDataset> data = suite::SuiteDatasets(spec, "out");
   ASSERT_EQ(data.size(), 3U);
   EXPECT_EQ(data[2].path, fs::path("out/data/hopper-mixed.h5"));
@@ -144,6 +149,7 @@ seeds = [0, 1]
 [protocol]
 episodes = 3
 risks = ["cvar:0.1", "mean", "upper:0.1"]
+curve = [0.5]
 [tasks.pointmass]
 env = "risky-pointmass"
 steps = 4
@@ -202,6 +208,10 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   EXPECT_NE(md.find("(−7.5 ± 2.0)"), std::string::npos) << md;  // the paper's CQL mean beside ours
   EXPECT_NE(md.find("## Table 3: RS-Diffuser risk sweep"), std::string::npos) << md;
   EXPECT_TRUE(fs::exists(a / "tables.csv"));
+  // The learning-curve point: the checkpoint at half the budget, evaluated into its own folder.
+  EXPECT_TRUE(fs::exists(a / "cells/pointmass-buffer/rs-diffuser/s1/eval/step_00000002/cvar_0.1.json"));
+  EXPECT_NE(md.find("## Learning curves: pointmass-buffer"), std::string::npos) << md;
+  EXPECT_EQ(tables.at("rows").at(0).at("curve").at(0).at("seeds").get<int>(), 2);
 
   // A rerun finds everything finished and touches no cell.
   const std::string cell_before = core::ReadFile(a / "cells/pointmass-buffer/cql/s1/cell.json");

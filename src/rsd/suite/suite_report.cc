@@ -8,6 +8,7 @@
 #include <optional>
 #include <set>
 
+#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
 #include "rsd/eval/paper_tables.h"
@@ -41,6 +42,8 @@ struct Row {
   std::vector<int64_t> steps;
   std::string blas_kernel, cpu;
   nlohmann::json options = nlohmann::json::array();
+  // Learning curve: per protocol curve point, the values of the checkpoint nearest it, per seed.
+  std::map<size_t, std::map<std::string, std::vector<double>>> curve;
 
   double Mean(const std::string& metric) const { return risk::Mean(values.at(metric)); }
   double Std(const std::string& metric) const { return risk::StdDev(values.at(metric)); }
@@ -99,6 +102,7 @@ class Report {
     md += NavigationTables();
     md += LocomotionTables();
     md += RiskSweepTables();
+    md += LearningCurves();
     md += Plots(files);
     md += Protocol();
     files.markdown = out_ / "tables.md";
@@ -145,6 +149,14 @@ class Report {
         row.blas_kernel = e.value("blas_kernel", "");
         row.cpu = cell.value("cpu", "");
         row.options = e.value("options", nlohmann::json::array());
+        const std::vector<int64_t> saved = agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed));
+        for (size_t k = 0; k < spec_.protocol.curve.size(); ++k) {
+          const int64_t step = NearestCheckpoint(saved, spec_.protocol.curve[k], c.steps);
+          const fs::path point = dir / "eval" / fmt::format("step_{:08d}", step) / (eval::RiskFileStem(risk) + ".json");
+          if (step < 0 || !fs::exists(point)) continue;
+          const nlohmann::json pm = nlohmann::json::parse(core::ReadFile(point)).at("per_seed").at(0);
+          for (const std::string& metric : kMetrics) row.curve[k][metric].push_back(pm.at(metric).get<double>());
+        }
       }
     }
   }
@@ -329,6 +341,49 @@ class Report {
     return md;
   }
 
+  // CVaR_0.1 and mean at each learning-curve point and at the end: was a method still improving?
+  std::string LearningCurves() const {
+    if (spec_.protocol.curve.empty()) return "";
+    std::string md;
+    for (const SuiteTask& task : spec_.tasks) {
+      for (const std::string& q : task.qualities) {
+        const std::string dataset = task.name + "-" + q;
+        const int digits = IsNavigation(task.env) ? 2 : 0;
+        std::string header = "| method ", rule = "|---";
+        for (double f : spec_.protocol.curve) {
+          header += fmt::format("| {:.0f} % of the steps ", 100 * f);
+          rule += "|---";
+        }
+        std::string body;
+        for (const SuiteMethod& m : spec_.methods) {
+          const Row* r = TableRow(dataset, m);
+          if (r == nullptr) continue;
+          body += "| " + Label(m) + " ";
+          for (size_t k = 0; k < spec_.protocol.curve.size(); ++k) {
+            const auto point = r->curve.find(k);
+            if (point == r->curve.end()) {
+              body += "| — ";
+              continue;
+            }
+            const auto& v = point->second;
+            body += fmt::format("| {} / {} ({}) ", Spread(risk::Mean(v.at("cvar_0.1")), risk::StdDev(v.at("cvar_0.1")), digits),
+                                Spread(risk::Mean(v.at("mean")), risk::StdDev(v.at("mean")), digits), v.at("mean").size());
+          }
+          body += fmt::format("| {} / {} ({}) |\n", Spread(r->Mean("cvar_0.1"), r->Std("cvar_0.1"), digits),
+                              Spread(r->Mean("mean"), r->Std("mean"), digits), r->seeds.size());
+        }
+        if (body.empty()) continue;
+        md += fmt::format("## Learning curves: {} (CVaR_0.1 / mean, seeds in brackets)\n\n", dataset);
+        md += header + "| final |\n" + rule + "|---|\n" + body + "\n";
+      }
+    }
+    if (!md.empty()) {
+      md += "Each point is the saved checkpoint nearest that fraction of the budget, evaluated with the same "
+            "protocol; the tables above use the final checkpoint only.\n\n";
+    }
+    return md;
+  }
+
   std::string Plots(SuiteReportFiles& files) const {
     std::string md = "## CVaR_0.1 against mean\n\n";
     bool any = false;
@@ -397,8 +452,18 @@ class Report {
                         cpu.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(cpu)),
                         eval_wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(eval_wall)));
     }
-    md += "\nEach method's complete resolved settings are in its cells' `config.toml` and in `tables.json` "
-          "(`options`).\n\n## Data\n\n| dataset | file | transitions | episodes | return mean | CVaR_0.1 | "
+    md += "\nEach method's algorithm settings as its evaluations record them (CPU-speed variants included); the "
+          "complete resolved config is each cell's `config.toml`:\n\n";
+    for (const SuiteMethod& m : spec_.methods) {
+      for (const Row& r : rows_) {
+        if (r.method != &m || r.options.empty()) continue;
+        std::string list;
+        for (const auto& o : r.options) list += (list.empty() ? "`" : ", `") + o.get<std::string>() + "`";
+        md += fmt::format("<details><summary>{}</summary>\n\n{}\n\n</details>\n\n", m.label, list);
+        break;
+      }
+    }
+    md += "## Data\n\n| dataset | file | transitions | episodes | return mean | CVaR_0.1 | "
           "violations / episode | recipe |\n|---|---|---|---|---|---|---|---|\n";
     for (const SuiteDataset& d : SuiteDatasets(spec_, out_)) {
       // Any finished cell on this dataset holds its summary (rsd train's dataset.json).
@@ -441,13 +506,21 @@ class Report {
           if (auto n = PaperMetric(*paper, m)) p[m] = {{"mean", n->mean}, {"std", n->std}};
         }
       }
+      nlohmann::json curve = nlohmann::json::array();
+      for (const auto& [k, values] : r.curve) {
+        nlohmann::json point = {{"fraction", spec_.protocol.curve[k]}, {"seeds", values.at("mean").size()}};
+        for (const std::string& m : kMetrics) {
+          point[m] = {{"mean", risk::Mean(values.at(m))}, {"std", risk::StdDev(values.at(m))}};
+        }
+        curve.push_back(point);
+      }
       rows.push_back({{"dataset", r.dataset},      {"task", r.task->name},       {"env", r.task->env},
                       {"quality", r.quality},      {"method", r.method->name},   {"label", r.method->label},
                       {"algo", r.method->algo},    {"risk", r.risk},             {"extra", r.method->extra},
                       {"privileged", r.method->privileged}, {"seeds", r.seeds},  {"steps", r.steps},
                       {"metrics", metrics},        {"train_cpu_s", r.train_cpu_s}, {"train_wall_s", r.train_wall_s},
                       {"eval_wall_s", r.eval_wall_s}, {"blas_kernel", r.blas_kernel}, {"cpu", r.cpu},
-                      {"options", r.options},      {"paper", p}});
+                      {"options", r.options},      {"paper", p},                 {"curve", curve}});
     }
     return {{"cells_finished", found_},
             {"cells", cells_.size()},
@@ -455,6 +528,7 @@ class Report {
              {{"episodes", spec_.protocol.episodes},
               {"eval_seed", spec_.protocol.eval_seed},
               {"risks", spec_.protocol.risks},
+              {"curve", spec_.protocol.curve},
               {"checkpoint", "final"}}},
             {"rows", rows}};
   }

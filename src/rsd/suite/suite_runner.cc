@@ -71,6 +71,8 @@ struct Job {
   pid_t pid;
   Clock::time_point started;
   fs::path log;
+  std::vector<std::vector<std::string>> next;  // commands of the same stage still to run, in order
+  double cpu_s = 0;                            // of the commands already finished
 };
 
 // Starts `argv` (argv[0] = the program) with stdout and stderr appended to `log`, single-threaded,
@@ -271,8 +273,11 @@ class Runner {
     return false;
   }
 
-  void Start(Stage stage, size_t index, const std::vector<std::string>& argv, const fs::path& log) {
-    running_.push_back(Job{stage, index, Spawn(argv, log), Clock::now(), log});
+  // Starts the first of `commands`; the others run one after another as the same job.
+  void Start(Stage stage, size_t index, std::vector<std::vector<std::string>> commands, const fs::path& log) {
+    const std::vector<std::string> first = commands.front();
+    commands.erase(commands.begin());
+    running_.push_back(Job{stage, index, Spawn(first, log), Clock::now(), log, std::move(commands), 0.0});
   }
 
   void StartCollect(size_t d) {
@@ -281,7 +286,7 @@ class Runner {
     if (data.quality != "buffer") argv.insert(argv.end(), {"--quality", data.quality});
     if (!data.task->collect_config.empty()) argv.insert(argv.end(), {"--config", data.task->collect_config});
     for (const std::string& s : data.task->collect_set) argv.insert(argv.end(), {"--set", s});
-    Start(Stage::kCollect, d, argv, fs::path(data.path.string() + ".log"));
+    Start(Stage::kCollect, d, {argv}, fs::path(data.path.string() + ".log"));
   }
 
   void StartTrain(size_t i) {
@@ -294,22 +299,37 @@ class Runner {
     for (const std::string& s : c.method->train_set) argv.insert(argv.end(), {"--set", s});
     // A half-trained seed continues from its last checkpoint, bit for bit.
     if (agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed))) argv.push_back("--resume");
-    Start(Stage::kTrain, i, argv, dir / "train.log");
+    Start(Stage::kTrain, i, {argv}, dir / "train.log");
   }
 
+  // The final checkpoint under the protocol's risks, then the learning-curve checkpoints.
   void StartEval(size_t i) {
     const SuiteCell& c = cells_[i];
     const fs::path dir = CellDir(options_.out, c);
-    std::vector<std::string> argv = {rsd_.string(), "eval", "--run", dir.string(), "--env", c.task->env,
-                                     "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
-                                     std::to_string(spec_.protocol.eval_seed)};
+    const std::vector<std::string> base = {rsd_.string(), "eval", "--run", dir.string(), "--env", c.task->env,
+                                           "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
+                                           std::to_string(spec_.protocol.eval_seed)};
+    std::vector<std::string> final_eval = base;
     if (c.method->algo == "rs-diffuser") {
       std::string risks;
       for (const std::string& r : spec_.protocol.risks) risks += (risks.empty() ? "" : ",") + r;
-      argv.insert(argv.end(), {"--risk", risks, "--no-reference"});
+      final_eval.insert(final_eval.end(), {"--risk", risks, "--no-reference"});
     }
-    argv.insert(argv.end(), c.method->eval_args.begin(), c.method->eval_args.end());
-    Start(Stage::kEval, i, argv, dir / "eval.log");
+    final_eval.insert(final_eval.end(), c.method->eval_args.begin(), c.method->eval_args.end());
+    std::vector<std::vector<std::string>> commands = {final_eval};
+    const std::vector<int64_t> saved = agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed));
+    std::vector<int64_t> curve_steps;
+    for (double f : spec_.protocol.curve) {
+      const int64_t step = NearestCheckpoint(saved, f, c.steps);
+      if (step < 0 || std::find(curve_steps.begin(), curve_steps.end(), step) != curve_steps.end()) continue;
+      curve_steps.push_back(step);
+      std::vector<std::string> curve = base;
+      if (c.method->algo == "rs-diffuser") curve.insert(curve.end(), {"--risk", spec_.protocol.risks.front()});
+      curve.insert(curve.end(), c.method->eval_args.begin(), c.method->eval_args.end());
+      curve.insert(curve.end(), {"--checkpoint", std::to_string(step)});
+      commands.push_back(curve);
+    }
+    Start(Stage::kEval, i, commands, dir / "eval.log");
   }
 
   // Collects every finished child; true when one finished.
@@ -323,13 +343,21 @@ class Runner {
         ++k;
         continue;
       }
+      const double cpu = static_cast<double>(usage.ru_utime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_utime.tv_usec);
+      const bool ok = done == running_[k].pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+      if (ok && !running_[k].next.empty() && g_stop_signal == 0) {  // the stage's next command
+        Job& job = running_[k];
+        job.cpu_s += cpu;
+        job.pid = Spawn(job.next.front(), job.log);
+        job.next.erase(job.next.begin());
+        ++k;
+        continue;
+      }
       const Job job = running_[k];
       running_.erase(running_.begin() + static_cast<long>(k));
       any = true;
       const double wall = std::chrono::duration<double>(Clock::now() - job.started).count();
-      const double cpu = static_cast<double>(usage.ru_utime.tv_sec) + 1e-6 * static_cast<double>(usage.ru_utime.tv_usec);
-      const bool ok = done == job.pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
-      Finished(job, ok, wall, cpu, status);
+      Finished(job, ok, wall, job.cpu_s + cpu, status);
     }
     return any;
   }

@@ -7,6 +7,8 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <cmath>
+#include <optional>
 #include <set>
 
 #include "rsd/agents/baselines/registry.h"
@@ -207,7 +209,7 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
   }
   if (spec.seeds.empty()) spec.seeds = {0};
   if (const toml::table* p = SubTable(root, "protocol", "file")) {
-    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks"});
+    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks", "curve"});
     spec.protocol.episodes = static_cast<int>(Integer(*p, "episodes", "[protocol]", 100));
     RSD_CHECK(spec.protocol.episodes >= 1, "suite [protocol]: episodes must be at least 1");
     const int64_t eval_seed = Integer(*p, "eval_seed", "[protocol]", 1000);
@@ -216,6 +218,15 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
     spec.protocol.risks = Strings(*p, "risks", "[protocol]", spec.protocol.risks);
     RSD_CHECK(!spec.protocol.risks.empty(), "suite [protocol]: risks lists no risk (e.g. [\"cvar:0.1\"])");
     for (const std::string& r : spec.protocol.risks) risk::ParseRisk(r);  // a bad spec fails before any work
+    if (const toml::node* curve = p->get("curve")) {
+      RSD_CHECK(curve->is_array(), "suite [protocol]: curve must be a list of budget fractions, e.g. [0.25, 0.5, 0.75]");
+      for (const toml::node& item : *curve->as_array()) {
+        const std::optional<double> f = item.value<double>();
+        RSD_CHECK(f && *f > 0 && *f < 1, "suite [protocol]: every curve point must be a fraction between 0 and 1 "
+                  "(the final checkpoint is always evaluated)");
+        spec.protocol.curve.push_back(*f);
+      }
+    }
   }
   const toml::table* tasks = SubTable(root, "tasks", "file");
   RSD_CHECK(tasks != nullptr && !tasks->empty(), "{}: the suite has no [tasks.<name>] table", source_name);
@@ -230,6 +241,16 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
     spec.methods.push_back(ParseMethod(name, *node->as_table(), spec.tasks));
   }
   return spec;
+}
+
+int64_t NearestCheckpoint(const std::vector<int64_t>& saved, double fraction, int64_t steps) {
+  const double target = fraction * static_cast<double>(steps);
+  int64_t best = -1;
+  for (int64_t s : saved) {
+    if (s >= steps) continue;
+    if (best < 0 || std::abs(static_cast<double>(s) - target) < std::abs(static_cast<double>(best) - target)) best = s;
+  }
+  return best;
 }
 
 SuiteSpec LoadSuite(const fs::path& path) {

@@ -9,6 +9,7 @@
 //   episodes = 100
 //   eval_seed = 1000
 //   risks = ["cvar:0.1", "mean", "upper:0.1"]   # RS-Diffuser's sweep; the first is its table row
+//   curve = [0.25, 0.5, 0.75]        # also evaluate the checkpoints nearest these budget fractions
 //   [tasks.pointmass]
 //   env = "risky-pointmass"
 //   qualities = ["buffer"]           # "buffer": CODAC's replay buffer; medium / expert / mixed: D4RL's
@@ -61,6 +62,10 @@ struct SuiteProtocol {
   int episodes = 100;
   uint64_t eval_seed = 1000;
   std::vector<std::string> risks = {"cvar:0.1"};  // RS-Diffuser's; the first is its table row
+  // Learning-curve points as fractions of the budget (e.g. 0.25, 0.5, 0.75): the saved checkpoint
+  // nearest each is evaluated too (RS-Diffuser at its first risk), so a reader sees whether a method
+  // was still improving. Reported beside the final checkpoint, never instead of it.
+  std::vector<double> curve;
 };
 
 struct SuiteSpec {
@@ -102,5 +107,9 @@ std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec);
 
 // "configs/baselines/cql_{task}_cpu.toml" with task "hopper" → "configs/baselines/cql_hopper_cpu.toml".
 std::string ResolveTaskPattern(const std::string& pattern, const std::string& task);
+
+// The saved checkpoint step nearest `fraction` × `steps` among `saved` (ascending), excluding the
+// final one; -1 when there is none.
+int64_t NearestCheckpoint(const std::vector<int64_t>& saved, double fraction, int64_t steps);
 
 }  // namespace rsd::suite
