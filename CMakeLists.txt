@@ -13,6 +13,7 @@ option(RSD_WERROR "Treat warnings in rsd's own code as errors (CI turns this on)
 option(RSD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RSD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(RSD_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (make test-asan)" OFF)
+option(RSD_BUILD_PYTHON "Build the Python module (import rsd) when Python's headers and pybind11 are found" ON)
 option(RSD_FUZZ "Build the harnesses in fuzz/ with libFuzzer (needs clang; make fuzz); without it they replay saved inputs" OFF)
 
 if(RSD_FUZZ)
@@ -38,6 +39,29 @@ find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(Threads REQUIRED)
 
+# The Python module links every library into one shared object, so they are built position-
+# independent (no measurable cost on x86-64). Not with the sanitizers: Python would need their
+# runtime preloaded.
+set(RSD_PYTHON OFF)
+if(RSD_BUILD_PYTHON AND NOT RSD_SANITIZE AND NOT RSD_FUZZ)
+  # Debian's interpreter by default (its python3-dev and python3-numpy are what setup-deps.sh
+  # installs); -DPython3_EXECUTABLE=… builds for another.
+  if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(RSD_PYTHON ON)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
+                    OUTPUT_VARIABLE RSD_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+    message(STATUS "rsd: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+  else()
+    message(STATUS "rsd: no Python module (needs python3-dev and pybind11-dev)")
+  endif()
+endif()
+
 # Warnings apply to our targets only (LibTorch's headers are included as SYSTEM below).
 add_library(rsd_warnings INTERFACE)
 target_compile_options(rsd_warnings INTERFACE -Wall -Wextra)
@@ -60,6 +84,9 @@ function(rsd_add_library name)
 endfunction()
 
 add_subdirectory(src/rsd)
+if(RSD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(RSD_BUILD_BENCH)
   add_subdirectory(bench)

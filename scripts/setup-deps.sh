@@ -13,6 +13,7 @@ packages=(
   gnuplot-nox                            # pictures in reports (optional at run time)
   clang libclang-rt-14-dev               # make fuzz (libFuzzer); FuzzedDataProvider.h for the fuzz replay tests
   time                                   # /usr/bin/time -v: peak memory figures (docs/RELIABILITY.md)
+  python3-dev pybind11-dev python3-numpy python3-venv   # the Python module (import rsd)
 )
 
 missing=()

@@ -69,3 +69,15 @@ target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)
 # `rsd suite`: the suite file's checks and the real runner on a tiny suite.
 rsd_add_binary_test(rsd_suite_test Suite 200 cli/suite_test.cc)
 target_link_libraries(rsd_suite_test PRIVATE rsd::suite)
+
+# `import rsd` (issue #22): the Python module against the CLI, with .venv's Gymnasium when
+# scripts/setup-python.sh made it (the Gymnasium checks skip, saying why, without it).
+if(RSD_PYTHON)
+  set(RSD_TEST_PYTHON ${Python3_EXECUTABLE})
+  if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    set(RSD_TEST_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+  endif()
+  add_test(NAME PythonModule COMMAND ${RSD_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rsd_module.py)
+  set_tests_properties(PythonModule PROPERTIES LABELS fast COST 200
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RSD_BINARY=$<TARGET_FILE:rsd>;RSD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endif()

@@ -42,8 +42,9 @@ TEST(BaselinesSlow, UdacTakesTheSafeArmWithinLambdaOfItsPrior) {
 // noise σ ≈ 0.44 (ᾱ₁ = 0.80) and returns the posterior mean E[a | x₁], which falls between the
 // modes when x₁ is ambiguous; even a perfect ε-network reaches ≈ 20 % per mode (≈ 81 % in all) by
 // this criterion. Measured (6,000 steps, 128-wide): 18.3 / 14.3 / 19.6 / 15.1 %, 33 % between; at
-// 3,000 steps 11.7 / 15.2 / 17.8 / 17.5 %. A Gaussian sample of the data's spread (σ ≈ 0.8) puts
-// ≈ 9.5 % on each mode and 62 % between; a tanh-Gaussian fitted by maximum likelihood averages the
+// 3,000 steps 11.7 / 15.2 / 17.8 / 17.5 %; at 12,000 steps 15.9 / 17.4 / 15.1 / 18.6 % (246 s): still
+// within sampling noise (±0.8 pp at 2,000 samples) of the 15 %, so 15 % is not asserted. A
+// Gaussian sample of the data's spread (σ ≈ 0.8) puts ≈ 9.5 % on each mode and 62 % between; a tanh-Gaussian fitted by maximum likelihood averages the
 // modes: its mode sits near the origin, at least 0.5 from every mode (asserted).
 TEST(BaselinesSlow, DiffusionQlWithoutTheQTermRecoversAllFourModes) {
   core::Rng rng(4);

@@ -1,6 +1,6 @@
 rsd_add_library(agents
   SOURCES checkpoint_layout.cc rs_diffuser/options.cc rs_diffuser/rs_diffuser.cc rs_diffuser/model_file.cc
-          rs_diffuser/trainer.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc
+          rs_diffuser/trainer.cc run_dir.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc
   DEPS rsd::core rsd::data rsd::envs rsd::risk rsd::nn rsd::diffusion rsd::critic rsd::dynamics rsd_torch
        nlohmann_json::nlohmann_json)
 target_compile_definitions(rsd_agents PRIVATE RSD_VERSION_STRING="${PROJECT_VERSION}"
@@ -13,5 +13,5 @@ rsd_add_library(baselines
   SOURCES offline/transition_sampler.cc offline/quantile.cc offline/networks.cc offline/conservative_penalty.cc offline/behavior_vae.cc offline/gaussian_risk.cc offline/offline_trainer.cc
           offline/action_diffusion.cc offline/perturbation_actor.cc offline/option_checks.cc
           baselines/registry.cc baselines/cql/cql.cc baselines/codac/codac.cc baselines/oraac/oraac.cc baselines/owcpg/owcpg.cc
-          baselines/diffusion_ql/diffusion_ql.cc baselines/udac/udac.cc
+          baselines/diffusion_ql/diffusion_ql.cc baselines/udac/udac.cc trained_agent.cc
   DEPS rsd::agents rsd::core rsd::data rsd::risk rsd::nn rsd_torch nlohmann_json::nlohmann_json)

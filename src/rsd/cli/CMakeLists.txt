@@ -1,4 +1,4 @@
-add_executable(rsd main.cc data_command.cc train_command.cc plan_command.cc act_command.cc run_dir.cc env_command.cc
+add_executable(rsd main.cc data_command.cc train_command.cc plan_command.cc act_command.cc env_command.cc
                collect_command.cc eval_command.cc bench_command.cc suite_command.cc)
 target_compile_definitions(rsd PRIVATE RSD_VERSION="${PROJECT_VERSION}")
 install(TARGETS rsd RUNTIME DESTINATION bin)

@@ -8,18 +8,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
-#include "rsd/agents/offline/offline_trainer.h"
-#include "rsd/agents/rs_diffuser/options.h"
-#include "rsd/agents/rs_diffuser/rs_diffuser.h"
-#include "rsd/agents/rs_diffuser/trainer.h"
+#include "rsd/agents/trained_agent.h"
 #include "rsd/cli/commands.h"
-#include "rsd/cli/run_dir.h"
-#include "rsd/core/config.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
 #include "rsd/nn/runtime.h"
-
-namespace fs = std::filesystem;
 
 namespace rsd::cli {
 namespace {
@@ -34,41 +27,17 @@ struct ActArgs {
 
 void RunAct(const ActArgs& args) {
   nn::ConfigureRuntime(1);
-  const fs::path run(args.run);
-  core::Config config = fs::exists(run / "config.toml") ? core::Config::FromFile(run / "config.toml") : core::Config();
-  const std::string algo = config.GetString("train.algo", "rs-diffuser");
-  const int64_t seed = args.seed >= 0 ? args.seed : TrainedSeeds(run).front();
-  const fs::path checkpoint = agents::LatestCheckpoint(SeedDir(run, seed));
+  agents::TrainedAgent agent = agents::TrainedAgent::Load(args.run, args.seed);
   const std::vector<double> values = core::ParseNumbers(args.obs, "--obs");
-  at::Tensor obs = torch::tensor(values, torch::kFloat64).to(torch::kFloat32).unsqueeze(0);
-  nlohmann::json out = {{"algo", algo}, {"seed", seed}};
-  at::Tensor action;
-  if (algo == "rs-diffuser") {
-    agents::RsDiffuser model = agents::RsDiffuser::LoadWeights(checkpoint);
-    RSD_CHECK(static_cast<int64_t>(values.size()) == model.shape().obs_dim,
-              "--obs has {} values; this run's observations have {}", values.size(), model.shape().obs_dim);
-    agents::PlanOptions plan = agents::ReadRsDiffuserOptions(config).plan;
-    if (!args.risk.empty()) plan.risk = args.risk;
-    if (args.scale_given) plan.sampler.guide_scale = args.scale;
-    if (plan.risk == "none") plan.sampler.guide_scale = 0.0;
-    model.SetPlanOptions(plan);
-    model.SetInferenceSeed(args.inference_seed);
-    action = model.Act(obs);
-    out["risk"] = plan.risk;
-    out["scale"] = plan.sampler.guide_scale;
-  } else {
-    RSD_CHECK(!args.scale_given, "--scale is RS-Diffuser's guidance scale; {} has none", algo);
-    std::unique_ptr<agents::offline::OfflineAgent> agent = agents::offline::LoadOfflineAgent(checkpoint, config);
-    RSD_CHECK(static_cast<int64_t>(values.size()) == agent->spec().obs_dim,
-              "--obs has {} values; this run's observations have {}", values.size(), agent->spec().obs_dim);
-    RSD_CHECK(args.risk.empty() || agent->risk_conditioned() || args.risk == agent->risk(),
-              "{} was trained for risk '{}' (fixed at training time); --risk {} cannot change it", algo, agent->risk(),
-              args.risk);
-    if (!args.risk.empty()) agent->SetRisk(args.risk);  // risk-conditioned agents (OWCPG) act for any level
-    action = agent->Act(obs);
-    out["risk"] = agent->risk();
-  }
-  const at::Tensor a = action.to(torch::kFloat64).contiguous();
+  RSD_CHECK(static_cast<int64_t>(values.size()) == agent.obs_dim(), "--obs has {} values; this run's observations have {}",
+            values.size(), agent.obs_dim());
+  if (!args.risk.empty()) agent.SetRisk(args.risk);
+  if (args.scale_given) agent.SetScale(args.scale);
+  agent.SetInferenceSeed(args.inference_seed);
+  const at::Tensor obs = torch::tensor(values, torch::kFloat64).to(torch::kFloat32).unsqueeze(0);
+  const at::Tensor a = agent.Act(obs).to(torch::kFloat64).contiguous();
+  nlohmann::json out = {{"algo", agent.algo()}, {"seed", agent.seed()}, {"risk", agent.risk()}};
+  if (agent.algo() == "rs-diffuser") out["scale"] = agent.scale();
   out["action"] = std::vector<double>(a.data_ptr<double>(), a.data_ptr<double>() + a.numel());
   std::cout << out.dump() << "\n";
 }

@@ -13,7 +13,7 @@
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/cli/commands.h"
-#include "rsd/cli/run_dir.h"
+#include "rsd/agents/run_dir.h"
 #include "rsd/core/error.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/config.h"
@@ -67,8 +67,8 @@ struct SeedCheckpoints {
 SeedCheckpoints CheckpointsToEvaluate(const fs::path& run, const std::vector<int64_t>& seeds, const EvalArgs& args) {
   SeedCheckpoints c;
   for (int64_t seed : seeds) {
-    c.dirs.push_back(SeedCheckpoint(run, seed, args.checkpoint));
-    c.steps.push_back(CheckpointStep(c.dirs.back()));
+    c.dirs.push_back(agents::SeedCheckpoint(run, seed, args.checkpoint));
+    c.steps.push_back(agents::CheckpointStep(c.dirs.back()));
   }
   return c;
 }
@@ -157,7 +157,7 @@ void CheckEnvMatchesRun(const EvalArgs& args, core::Config env_config, int obs_d
 // with that risk; the same episodes, metrics and files as RS-Diffuser's.
 void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config& run_config) {
   const fs::path run(args.run);
-  const std::vector<int64_t> seeds = TrainedSeeds(run);
+  const std::vector<int64_t> seeds = agents::TrainedSeeds(run);
   core::Config env_config = EvalEnvConfig(run, args);
   RSD_CHECK(!args.scale_given && args.candidates == 0 && args.steps == 0 && args.execute == 0 && args.kernels.empty() &&
                 args.rank_with.empty(),
@@ -229,7 +229,7 @@ void RunEval(const EvalArgs& args) {
     RunBaselineEval(args, algo, run_config);
     return;
   }
-  const std::vector<int64_t> seeds = TrainedSeeds(run);
+  const std::vector<int64_t> seeds = agents::TrainedSeeds(run);
   const agents::PlanOptions preset = agents::ReadRsDiffuserOptions(run_config).plan;
   core::Config env_config = EvalEnvConfig(run, args);
 
@@ -246,7 +246,7 @@ void RunEval(const EvalArgs& args) {
   agents::ModelOptions ranking_options = models.front().options();
   if (!args.rank_with.empty()) {
     for (size_t s = 0; s < seeds.size(); ++s) {
-      const fs::path dir = SeedDir(args.rank_with, seeds[s]);
+      const fs::path dir = agents::SeedDir(args.rank_with, seeds[s]);
       RSD_CHECK(fs::exists(dir), "--rank-with {}: it has no seed_{} (this run's seeds must all be there)",
                 args.rank_with, seeds[s]);
       auto ranker = std::make_shared<agents::RsDiffuser>(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir)));

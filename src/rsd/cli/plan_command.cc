@@ -15,7 +15,7 @@
 #include "rsd/core/config.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/cli/commands.h"
-#include "rsd/cli/run_dir.h"
+#include "rsd/agents/run_dir.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/csv_tables.h"
 #include "rsd/core/error.h"
@@ -62,7 +62,7 @@ void RunPlan(const PlanArgs& args) {
   const fs::path run(args.run);
   fs::path seed_dir = run;
   if (!fs::exists(run / "checkpoints")) {
-    seed_dir = SeedDir(run, args.seed >= 0 ? args.seed : TrainedSeeds(run).front());
+    seed_dir = agents::SeedDir(run, args.seed >= 0 ? args.seed : agents::TrainedSeeds(run).front());
   }
   agents::RsDiffuser model = agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(seed_dir));
   RSD_CHECK(!args.score.empty() || !args.state.empty(), "rsd plan needs --state (sample plans) or --score FILE");

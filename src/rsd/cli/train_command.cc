@@ -9,7 +9,7 @@
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
 #include "rsd/cli/commands.h"
-#include "rsd/cli/run_dir.h"
+#include "rsd/agents/run_dir.h"
 #include "rsd/core/config.h"
 #include "rsd/core/error.h"
 #include "rsd/core/atomic_file.h"
@@ -54,7 +54,7 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
                    const data::OfflineDataset& dataset) {
   const fs::path run(args.out);
   for (int64_t seed : seeds) {
-    const fs::path dir = SeedDir(run, seed);
+    const fs::path dir = agents::SeedDir(run, seed);
     RSD_CHECK(args.resume || !agents::HasCheckpoint(dir),
               "{} already holds a trained model; pass --resume to continue it or choose another --out",
               dir.string());
@@ -73,11 +73,11 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
   agents::baselines::MakeBaseline(algo, agents::offline::DatasetAgentSpec(dataset), config, 0);
   config.CheckAllUsed();
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.seed)};
-  if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
+  if (!args.seeds.empty()) seeds = agents::ParseSeedList(args.seeds);
   PrepareRunDir(args, seeds, config, dataset);
   for (int64_t seed : seeds) {
     options.seed = static_cast<uint64_t>(seed);
-    const fs::path dir = SeedDir(args.out, seed);
+    const fs::path dir = agents::SeedDir(args.out, seed);
     const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training {} seed {} → {}{}", algo, seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::offline::OfflineTrainSummary s =
@@ -122,15 +122,15 @@ void RunTrain(const TrainArgs& args) {
   config.CheckAllUsed();
 
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.train.seed)};
-  if (!args.seeds.empty()) seeds = ParseSeedList(args.seeds);
+  if (!args.seeds.empty()) seeds = agents::ParseSeedList(args.seeds);
   for (int64_t seed : seeds) {  // every check before the run folder is touched
-    agents::CheckTrainingData(dataset, args.data, options, SeedDir(run, seed), args.resume);
+    agents::CheckTrainingData(dataset, args.data, options, agents::SeedDir(run, seed), args.resume);
   }
   PrepareRunDir(args, seeds, config, dataset);
 
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);
-    const fs::path dir = SeedDir(run, seed);
+    const fs::path dir = agents::SeedDir(run, seed);
     const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this);

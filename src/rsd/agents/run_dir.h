@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace rsd::cli {
+namespace rsd::agents {
 
 std::filesystem::path SeedDir(const std::filesystem::path& run, int64_t seed);
 // The seeds trained under `run`, ascending; an error naming the directory if there are none.
@@ -20,4 +20,4 @@ int64_t CheckpointStep(const std::filesystem::path& checkpoint);
 // Parses "0,1,2" into seeds; an error naming the bad entry.
 std::vector<int64_t> ParseSeedList(const std::string& text);
 
-}  // namespace rsd::cli
+}  // namespace rsd::agents

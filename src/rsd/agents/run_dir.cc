@@ -1,4 +1,4 @@
-#include "rsd/cli/run_dir.h"
+#include "rsd/agents/run_dir.h"
 
 #include <algorithm>
 
@@ -8,7 +8,7 @@
 
 namespace fs = std::filesystem;
 
-namespace rsd::cli {
+namespace rsd::agents {
 
 fs::path SeedDir(const fs::path& run, int64_t seed) { return run / fmt::format("seed_{}", seed); }
 
@@ -18,7 +18,7 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
   for (const auto& entry : fs::directory_iterator(run)) {
     const std::string name = entry.path().filename().string();
     if (entry.is_directory() && name.rfind("seed_", 0) == 0 &&
-        agents::HasCheckpoint(entry.path())) {
+        HasCheckpoint(entry.path())) {
       seeds.push_back(std::stoll(name.substr(5)));
     }
   }
@@ -30,10 +30,10 @@ std::vector<int64_t> TrainedSeeds(const fs::path& run) {
 
 fs::path SeedCheckpoint(const fs::path& run, int64_t seed, int64_t step) {
   const fs::path seed_dir = SeedDir(run, seed);
-  if (step == 0) return agents::LatestCheckpoint(seed_dir);
-  const fs::path checkpoint = agents::CheckpointDir(seed_dir, step);
+  if (step == 0) return LatestCheckpoint(seed_dir);
+  const fs::path checkpoint = CheckpointDir(seed_dir, step);
   if (fs::is_directory(checkpoint)) return checkpoint;
-  const std::vector<int64_t> steps = agents::CheckpointSteps(seed_dir);
+  const std::vector<int64_t> steps = CheckpointSteps(seed_dir);
   const std::string have = steps.empty() ? std::string("none") : fmt::format("{}", fmt::join(steps, ", "));
   RSD_FAIL("--checkpoint {}: {} has no checkpoint at that step (it has {}); pick one of those or omit "
            "--checkpoint for the latest",
@@ -64,4 +64,4 @@ std::vector<int64_t> ParseSeedList(const std::string& text) {
   return seeds;
 }
 
-}  // namespace rsd::cli
+}  // namespace rsd::agents

@@ -1,0 +1,153 @@
+"""`import rsd`: datasets, environments and trained runs from Python, checked against the rsd CLI.
+
+Properties:
+  - load_dataset / save_dataset round-trip every array, info column and metadata string;
+  - environments follow Gymnasium's contract (Gymnasium's own env_checker, when Gymnasium is
+    installed) and replay: the same seed gives the same episode;
+  - load_agent acts as `rsd act` does for the same run and observation;
+  - the example script, driving gymnasium.make("rsd/RiskyPointMass-v0"), gets `rsd eval`'s returns
+    for the same evaluation seed (same start states and penalty streams).
+Run by ctest with PYTHONPATH=<build>/python and RSD_BINARY=<build>/src/rsd/cli/rsd.
+"""
+import csv
+import json
+import os
+import pathlib
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import numpy as np
+
+import rsd
+
+RSD = os.environ["RSD_BINARY"]
+SOURCE = pathlib.Path(os.environ["RSD_SOURCE_DIR"])
+try:
+    import gymnasium
+    from gymnasium.utils.env_checker import check_env
+except ImportError as e:  # the checks below that need it say so and skip
+    gymnasium = None
+    GYM_MISSING = f"gymnasium is not importable ({e}); scripts/setup-python.sh installs it in .venv"
+
+
+def run_rsd(*args):
+    out = subprocess.run([RSD, *args], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise AssertionError(f"rsd {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
+    return out.stdout
+
+
+class RsdModule(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = pathlib.Path(cls.tmp.name)
+        cls.data = str(d / "pm.h5")
+        run_rsd("collect", "--env", "risky-pointmass", "--out", cls.data, "--set", "collect.total_steps=300",
+                "--set", "collect.random_steps=200", "--set", "sac.hidden=32", "--set", "sac.batch=32")
+        small = ["--set", "train.steps=6", "--set", "train.batch=16", "--set", "train.checkpoint_every=3"]
+        cls.cql = str(d / "cql")
+        run_rsd("train", "--algo", "cql", "--data", cls.data, "--config",
+                str(SOURCE / "configs/baselines/cql_pointmass_cpu.toml"), "--out", cls.cql, "--seeds", "0,1",
+                "--set", "cql.hidden=16", *small)
+        cls.rsd_run = str(d / "rsd")
+        run_rsd("train", "--data", cls.data, "--config", str(SOURCE / "configs/pointmass_cpu.toml"), "--out",
+                cls.rsd_run, "--seeds", "0", "--set", "train.steps=3", "--set", "train.batch=8", "--set",
+                "model.horizon=4", "--set", "model.planner_d_model=16", "--set", "model.critic_d_model=16",
+                "--set", "train.checkpoint_every=3", "--set", "model.ranking_critic=none", "--set", "plan.candidates=1",
+                "--set", "plan.steps=2")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_dataset_round_trip(self):
+        d = rsd.load_dataset(self.data)
+        self.assertEqual(d["observations"].shape, (300, 4))
+        self.assertEqual(d["actions"].dtype, np.float32)
+        self.assertEqual(d["terminals"].dtype, np.bool_)
+        self.assertIn("infos/risky", d)
+        self.assertEqual(d["metadata"]["env"], "risky-pointmass")
+        copy = str(pathlib.Path(self.tmp.name) / "copy.h5")
+        rsd.save_dataset(copy, d)
+        again = rsd.load_dataset(copy)
+        self.assertEqual(sorted(again), sorted(d))
+        for key in d:
+            if key == "metadata":
+                self.assertEqual(again[key], d[key])
+            else:
+                np.testing.assert_array_equal(again[key], d[key], err_msg=key)
+        # The CLI reads what Python wrote.
+        self.assertIn("transitions  300", run_rsd("data", "info", copy))
+        bad = dict(d)
+        bad["rewards"] = bad["rewards"][:10]
+        with self.assertRaisesRegex(ValueError, "rewards"):
+            rsd.save_dataset(copy, bad)
+        with self.assertRaisesRegex(ValueError, "does not exist|cannot open|No such"):
+            rsd.load_dataset(copy + ".missing")
+
+    def test_environment_replays_and_checks_its_input(self):
+        env = rsd.make("risky-pointmass", seed=3)
+        first, info = env.reset()
+        trace = [env.step(np.array([0.05, -0.02]))[:4] for _ in range(5)]
+        again, _ = env.reset(seed=3)
+        np.testing.assert_array_equal(first, again)
+        for before in trace:
+            obs, reward, terminated, truncated = env.step(np.array([0.05, -0.02]))[:4]
+            np.testing.assert_array_equal(obs, before[0])
+            self.assertEqual(reward, before[1])
+        _, _, _, _, info = env.step(np.zeros(2))
+        for key in ("risky", "penalized", "cost", "penalty_shift"):
+            self.assertIn(key, info)
+        with self.assertRaisesRegex(ValueError, "2 values"):
+            env.step(np.zeros(3))
+        with self.assertRaisesRegex(ValueError, "penalty_probablity|unknown|not used|never read"):
+            rsd.make("risky-pointmass", penalty_probablity=0.5)
+        hopper = rsd.make("risky-hopper", penalty_probability=0.0)
+        obs, _ = hopper.reset(seed=1)
+        self.assertEqual(obs.shape, (11,))
+
+    def test_agent_acts_as_the_cli_does(self):
+        obs = np.array([0.8, 0.8, 0.1, 0.1], dtype=np.float32)
+        for run, extra in ((self.cql, []), (self.rsd_run, ["--risk", "mean"])):
+            agent = rsd.load_agent(run)
+            cli = json.loads(run_rsd("act", "--run", run, "--obs", "0.8,0.8,0.1,0.1", *extra))
+            risk = extra[1] if extra else None
+            agent.set_inference_seed(0)
+            action = agent.act(obs, risk=risk)
+            self.assertEqual(action.shape, (2,))
+            np.testing.assert_allclose(action, cli["action"], rtol=1e-6, atol=1e-7, err_msg=run)
+            batch = agent.act(np.stack([obs, obs * 0.5]))
+            self.assertEqual(batch.shape, (2, 2))
+        with self.assertRaisesRegex(ValueError, "trained for risk"):
+            rsd.load_agent(self.cql).act(obs, risk="cvar:0.1")
+        with self.assertRaisesRegex(ValueError, r"\[batch, 4\]"):
+            rsd.load_agent(self.cql).act(np.zeros((2, 3), dtype=np.float32))
+
+    @unittest.skipIf(gymnasium is None, GYM_MISSING if gymnasium is None else "")
+    def test_gymnasium_checker_passes_for_every_environment(self):
+        for name in rsd.env_names():
+            with self.subTest(env=name):
+                env = gymnasium.make(rsd.gym_id(name))
+                check_env(env.unwrapped, skip_render_check=True)
+                obs, _ = env.reset(seed=0)
+                self.assertTrue(env.observation_space.contains(obs))
+
+    @unittest.skipIf(gymnasium is None, GYM_MISSING if gymnasium is None else "")
+    def test_example_script_matches_rsd_eval(self):
+        run_rsd("eval", "--run", self.cql, "--env", "risky-pointmass", "--episodes", "4", "--eval-seed", "1000")
+        with open(pathlib.Path(self.cql) / "eval" / "mean_episodes.csv") as f:
+            rows = [r for r in csv.DictReader(f) if r["seed"] == "1"]
+        sys.path.insert(0, str(SOURCE / "examples"))
+        import drive_gymnasium
+
+        returns, violations = drive_gymnasium.run_episodes(self.cql, 4, eval_seed=1000, seed=1)
+        for i, row in enumerate(rows):
+            self.assertAlmostEqual(returns[i], float(row["return"]), delta=1e-4 * (1 + abs(returns[i])), msg=i)
+            self.assertEqual(violations[i], int(row["violations"]), msg=i)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
