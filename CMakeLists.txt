@@ -50,13 +50,22 @@ if(RSD_BUILD_PYTHON AND NOT RSD_SANITIZE AND NOT RSD_FUZZ)
     set(Python3_EXECUTABLE /usr/bin/python3)
   endif()
   find_package(Python3 COMPONENTS Interpreter Development.Module)
+  # pybind11 from .venv (scripts/setup-python.sh) first: Debian's 2.10 predates numpy 2, which the
+  # venv's Minari and JAX bring, and reads numpy 2's bool arrays wrong.
+  if(EXISTS ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+    execute_process(COMMAND ${PROJECT_SOURCE_DIR}/.venv/bin/python -m pybind11 --cmakedir
+                    OUTPUT_VARIABLE RSD_VENV_PYBIND11 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE RSD_VENV_RC)
+    if(RSD_VENV_RC EQUAL 0 AND EXISTS "${RSD_VENV_PYBIND11}")
+      set(pybind11_DIR ${RSD_VENV_PYBIND11} CACHE PATH "pybind11's CMake config" FORCE)
+    endif()
+  endif()
   find_package(pybind11 CONFIG QUIET)
   if(Python3_FOUND AND pybind11_FOUND)
     set(RSD_PYTHON ON)
     set(CMAKE_POSITION_INDEPENDENT_CODE ON)
     execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
                     OUTPUT_VARIABLE RSD_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
-    message(STATUS "rsd: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION})")
+    message(STATUS "rsd: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
   else()
     message(STATUS "rsd: no Python module (needs python3-dev and pybind11-dev)")
   endif()

@@ -57,10 +57,12 @@ py::dict LoadDatasetDict(const std::string& path) {
   out["observations"] = ToArray(d.observations, {s, d.obs_dim});
   out["actions"] = ToArray(d.actions, {s, d.act_dim});
   out["rewards"] = ToArray(d.rewards, {s});
-  py::array_t<bool> t({s}), o({s});
+  py::array_t<bool> t(s), o(s);
+  bool* terminals = t.mutable_data();
+  bool* timeouts = o.mutable_data();
   for (py::ssize_t i = 0; i < s; ++i) {
-    t.mutable_at(i) = d.terminals[static_cast<size_t>(i)] != 0;
-    o.mutable_at(i) = d.timeouts[static_cast<size_t>(i)] != 0;
+    terminals[i] = d.terminals[static_cast<size_t>(i)] != 0;
+    timeouts[i] = d.timeouts[static_cast<size_t>(i)] != 0;
   }
   out["terminals"] = t;
   out["timeouts"] = o;
@@ -130,6 +132,18 @@ class PyEnv {
   }
   const envs::EnvSpec& spec() const { return env_->spec(); }
 
+  // The same keys after reset and after every step (recorders such as Minari's need one structure).
+  static py::dict Info(const envs::StepResult& r) {
+    py::dict info;
+    info["risky"] = r.risky;
+    info["penalized"] = r.penalized;
+    info["cost"] = r.risky ? 1.0 : 0.0;  // a violation: a step in the risky region
+    info["penalty_shift"] = r.penalty_shift;
+    info["reached_goal"] = r.reached_goal;
+    info["diverged"] = r.diverged;
+    return info;
+  }
+
   // Starts an episode from `seed`; without one, the next of the environment's own sequence.
   py::tuple Reset(std::optional<uint64_t> seed, const std::optional<std::vector<double>>& state) {
     if (seed) next_seed_ = *seed;
@@ -142,7 +156,7 @@ class PyEnv {
         obs = *state;
       }
     }
-    return py::make_tuple(ToArray(obs, {static_cast<py::ssize_t>(obs.size())}), py::dict());
+    return py::make_tuple(ToArray(obs, {static_cast<py::ssize_t>(obs.size())}), Info(envs::StepResult{}));
   }
 
   py::tuple Step(const py::array_t<double, py::array::c_style | py::array::forcecast>& action) {
@@ -154,15 +168,8 @@ class PyEnv {
       py::gil_scoped_release release;
       r = env_->Step(a);
     }
-    py::dict info;
-    info["risky"] = r.risky;
-    info["penalized"] = r.penalized;
-    info["cost"] = r.risky ? 1.0 : 0.0;  // a violation: a step in the risky region
-    info["penalty_shift"] = r.penalty_shift;
-    info["reached_goal"] = r.reached_goal;
-    if (r.diverged) info["diverged"] = true;
     return py::make_tuple(ToArray(r.obs, {static_cast<py::ssize_t>(r.obs.size())}), r.reward, r.terminated,
-                          r.truncated, info);
+                          r.truncated, Info(r));
   }
 
  private:

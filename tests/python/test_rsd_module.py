@@ -30,6 +30,17 @@ try:
 except ImportError as e:  # the checks below that need it say so and skip
     gymnasium = None
     GYM_MISSING = f"gymnasium is not importable ({e}); scripts/setup-python.sh installs it in .venv"
+try:
+    import minari
+    from minari import DataCollector
+except ImportError as e:
+    minari = None
+    MINARI_MISSING = f"minari is not importable ({e}); scripts/setup-python.sh installs it in .venv"
+try:
+    import h5py
+except ImportError as e:
+    h5py = None
+    H5PY_MISSING = f"h5py is not importable ({e}); scripts/setup-python.sh installs it in .venv"
 
 
 def run_rsd(*args):
@@ -68,6 +79,9 @@ class RsdModule(unittest.TestCase):
         self.assertEqual(d["observations"].shape, (300, 4))
         self.assertEqual(d["actions"].dtype, np.float32)
         self.assertEqual(d["terminals"].dtype, np.bool_)
+        # The flags as the file holds them (rsd data info counts the same terminal episodes).
+        terminal_episodes = int(run_rsd("data", "info", self.data).split("episodes")[1].split("(")[1].split()[0])
+        self.assertEqual(int(d["terminals"].sum()), terminal_episodes)
         self.assertIn("infos/risky", d)
         self.assertEqual(d["metadata"]["env"], "risky-pointmass")
         copy = str(pathlib.Path(self.tmp.name) / "copy.h5")
@@ -147,6 +161,79 @@ class RsdModule(unittest.TestCase):
         for i, row in enumerate(rows):
             self.assertAlmostEqual(returns[i], float(row["return"]), delta=1e-4 * (1 + abs(returns[i])), msg=i)
             self.assertEqual(violations[i], int(row["violations"]), msg=i)
+
+
+    @unittest.skipIf(minari is None or gymnasium is None, MINARI_MISSING if minari is None else "")
+    def test_minari_both_ways(self):
+        root = pathlib.Path(self.tmp.name) / "minari"
+        os.environ["MINARI_DATASETS_PATH"] = str(root)
+        # Recorded by Minari's own DataCollector on rsd's environment: rsd reads it, penalties included.
+        env = DataCollector(gymnasium.make("rsd/RiskyPointMass-v0"), record_infos=True)
+        rng = np.random.default_rng(0)
+        for episode in range(3):
+            env.reset(seed=episode)
+            done = False
+            while not done:
+                _, _, terminated, truncated, _ = env.step(rng.uniform(-0.1, 0.1, 2).astype(np.float32))
+                done = terminated or truncated
+        env.create_dataset(dataset_id="rsd/recorded-v0", algorithm_name="uniform random", author="rsd test",
+                           author_email="test@example.com", code_permalink="https://example.com", description="test")
+        recorded = root / "rsd" / "recorded-v0"
+        info = run_rsd("data", "info", str(recorded))
+        self.assertIn("episodes     3", info)
+        self.assertNotIn("violations   n/a", info)  # infos/risky came through
+        run_rsd("train", "--algo", "cql", "--data", str(recorded), "--config",
+                str(SOURCE / "configs/baselines/cql_pointmass_cpu.toml"), "--out", str(root / "run"), "--set",
+                "train.steps=2", "--set", "train.batch=16", "--set", "cql.hidden=16")
+        # rsd's export reads back through minari.load_dataset with the same arrays.
+        run_rsd("data", "export", "minari", self.cql, str(root / "rsd" / "exported-v0"))
+        exported = minari.load_dataset("rsd/exported-v0")
+        source = rsd.load_dataset(self.data)
+        ends = np.flatnonzero(source["terminals"] | source["timeouts"])
+        starts = np.concatenate([[0], ends[:-1] + 1])
+        if ends.size == 0 or ends[-1] != len(source["rewards"]) - 1:  # a buffer cut mid-episode
+            starts, ends = np.append(starts, ends[-1] + 1 if ends.size else 0), np.append(ends, len(source["rewards"]) - 1)
+        self.assertEqual(exported.total_steps, len(source["rewards"]))
+        self.assertEqual(exported.total_episodes, len(ends))
+        for episode, (b, e) in zip(exported.iterate_episodes(), zip(starts, ends)):
+            np.testing.assert_array_equal(episode.actions, source["actions"][b:e + 1])
+            np.testing.assert_array_equal(episode.observations[:-1], source["observations"][b:e + 1])
+            np.testing.assert_array_equal(episode.observations[-1], source["next_observations"][e])
+            np.testing.assert_array_equal(episode.rewards, source["rewards"][b:e + 1])
+            np.testing.assert_array_equal(episode.infos["risky"], source["infos/risky"][b:e + 1])
+        with self.assertRaises(AssertionError):  # never overwrites
+            run_rsd("data", "export", "minari", self.data, str(root / "rsd" / "exported-v0"))
+
+    @unittest.skipIf(h5py is None, H5PY_MISSING if h5py is None else "")
+    def test_d4rl_file_with_numeric_and_array_metadata(self):
+        # The key layout D4RL's MuJoCo files have (hopper: 11 observations, 3 actions).
+        path = str(pathlib.Path(self.tmp.name) / "hopper-d4rl.hdf5")
+        rng = np.random.default_rng(1)
+        n = 50
+        with h5py.File(path, "w") as f:
+            f["observations"] = rng.normal(size=(n, 11)).astype(np.float32)
+            f["next_observations"] = rng.normal(size=(n, 11)).astype(np.float32)
+            f["actions"] = rng.uniform(-1, 1, size=(n, 3)).astype(np.float32)
+            f["rewards"] = rng.normal(size=n).astype(np.float32)
+            f["terminals"] = np.zeros(n, dtype=bool)
+            f["timeouts"] = np.arange(n) % 25 == 24
+            f["infos/action_log_probs"] = rng.normal(size=n).astype(np.float32)
+            f["infos/qpos"] = rng.normal(size=(n, 6))
+            f["infos/qvel"] = rng.normal(size=(n, 6))
+            f["metadata/algorithm"] = "SAC"
+            f["metadata/iteration"] = np.int64(12)
+            f["metadata/deterministic"] = False
+            f["metadata/policy/fc0/weight"] = rng.normal(size=(256, 11)).astype(np.float32)
+            f["metadata/policy/fc0/bias"] = np.zeros(256, dtype=np.float32)
+        out = subprocess.run([RSD, "data", "info", path], capture_output=True, text=True)
+        self.assertEqual(out.returncode, 0, out.stderr)
+        self.assertIn("metadata     iteration = 12", out.stdout)
+        self.assertIn("metadata     algorithm = SAC", out.stdout)
+        self.assertIn("metadata     deterministic = false", out.stdout)
+        self.assertIn("skipped metadata/policy (a group of 1)", out.stderr + out.stdout)
+        self.assertEqual(rsd.load_dataset(path)["metadata"]["iteration"], "12")
+        run_rsd("data", "import", "d4rl", path, "--relabel", "hopper", "--out",
+                str(pathlib.Path(self.tmp.name) / "hopper-relabelled.h5"))
 
 
 if __name__ == "__main__":

@@ -1,9 +1,14 @@
 // `rsd data info FILE`: sizes, episodes, return statistics, penalties and violations of a dataset.
 // `rsd data import d4rl FILE --relabel ROBOT --out OUT`: O-RAAC's penalties on a user's D4RL file.
 // `rsd data import minari DIR --out OUT`: a Minari dataset in rsd's (D4RL) layout.
+// `rsd data export minari RUN_OR_FILE DIR`: a dataset (or the one a run trained on) as a Minari folder.
+#include <filesystem>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "rsd/cli/commands.h"
+#include "rsd/core/atomic_file.h"
+#include "rsd/core/error.h"
 #include "rsd/data/dataset_io.h"
 #include "rsd/data/dataset_summary.h"
 #include "rsd/data/relabel.h"
@@ -24,6 +29,31 @@ void Finish(data::OfflineDataset& d, const std::string& source, const std::strin
   d.metadata["command"] = CommandLine();
   data::SaveD4rl(d, out);
   std::cout << data::FormatSummary(data::Summarize(d), out);
+}
+
+// A run directory's training data (its dataset.json names the file), or the file itself.
+std::filesystem::path DatasetOf(const std::filesystem::path& source) {
+  const std::filesystem::path record = source / "dataset.json";
+  if (std::filesystem::is_directory(source) && std::filesystem::exists(record)) {
+    const std::filesystem::path data = nlohmann::json::parse(core::ReadFile(record)).at("path").get<std::string>();
+    // A relative path was relative to where `rsd train` ran, usually the run folder's parent.
+    const std::filesystem::path beside = source.lexically_normal().parent_path() / data;
+    if (std::filesystem::exists(data)) return data;
+    RSD_CHECK(data.is_relative() && std::filesystem::exists(beside),
+              "{} was trained on {}, which is not there (nor at {}); pass the dataset file instead", source.string(),
+              data.string(), beside.string());
+    return beside;
+  }
+  return source;
+}
+
+// "…/rsd/pointmass-v0" → "rsd/pointmass-v0": Minari finds a dataset by its path under
+// $MINARI_DATASETS_PATH.
+std::string DefaultDatasetId(const std::filesystem::path& dir) {
+  const std::filesystem::path clean = dir.lexically_normal();
+  const std::filesystem::path name = clean.filename().empty() ? clean.parent_path().filename() : clean.filename();
+  const std::filesystem::path parent = clean.parent_path().filename();
+  return parent.empty() ? name.string() : (parent / name).string();
 }
 
 }  // namespace
@@ -69,6 +99,27 @@ void RegisterDataCommands(CLI::App& app, CommandRegistry& commands) {
   commands.Add(minari, [minari_args] {
     data::OfflineDataset d = data::LoadMinari(minari_args->source);
     Finish(d, minari_args->source, minari_args->out);
+  });
+
+  CLI::App* exporter = data->add_subcommand("export", "Write a dataset in another tool's format");
+  exporter->require_subcommand(1);
+  auto export_args = std::make_shared<ImportArgs>();
+  auto dataset_id = std::make_shared<std::string>();
+  CLI::App* to_minari = exporter->add_subcommand(
+      "minari", "A dataset (or the one a run trained on) as a Minari folder that minari.load_dataset reads");
+  to_minari->add_option("source", export_args->source, "dataset file, Minari folder or run directory")->required();
+  to_minari->add_option("dir", export_args->out,
+                        "new folder, e.g. $MINARI_DATASETS_PATH/rsd/pointmass-v0 (then minari.load_dataset("
+                        "\"rsd/pointmass-v0\"))")
+      ->required();
+  to_minari->add_option("--dataset-id", *dataset_id, "Minari dataset id (default: the folder's last two names)");
+  commands.Add(to_minari, [export_args, dataset_id] {
+    const std::filesystem::path source = DatasetOf(export_args->source);
+    const data::OfflineDataset d = data::LoadDataset(source);
+    const std::string id = dataset_id->empty() ? DefaultDatasetId(export_args->out) : *dataset_id;
+    data::SaveMinari(d, export_args->out, id);
+    std::cout << fmt::format("{}: {} episodes, {} steps from {} as Minari dataset '{}'\n", export_args->out,
+                             d.Episodes().size(), d.size(), source.string(), id);
   });
 }
 

@@ -4,6 +4,11 @@
 #include "rsd/data/dataset_io.h"
 #include "rsd/data/hdf5_file.h"
 
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
+#include <optional>
+
 namespace rsd::data {
 namespace {
 
@@ -74,9 +79,25 @@ OfflineDataset LoadD4rl(const std::filesystem::path& path) {
     }
   }
   if (file.IsGroup("metadata")) {
+    // Provenance keeps strings, numbers and booleans (as text); D4RL's files also hold arrays and
+    // groups of them (metadata/policy/*: the behaviour policy's weights), skipped with a note.
+    std::vector<std::string> skipped;
     for (const std::string& name : file.Members("metadata")) {
       const std::string key = "metadata/" + name;
-      if (!file.IsGroup(key)) d.metadata[name] = file.ReadString(key);
+      if (file.IsGroup(key)) {
+        skipped.push_back(fmt::format("{} (a group of {})", key, file.Members(key).size()));
+        continue;
+      }
+      std::string what;
+      if (std::optional<std::string> text = file.ReadScalarText(key, &what)) {
+        d.metadata[name] = *text;
+      } else {
+        skipped.push_back(fmt::format("{} ({})", key, what));
+      }
+    }
+    if (!skipped.empty()) {
+      spdlog::info("{}: metadata kept as provenance: strings, numbers and booleans; skipped {}", path.string(),
+                   fmt::join(skipped, ", "));
     }
   }
   d.Validate(path.string());

@@ -26,6 +26,14 @@ void SaveD4rl(const OfflineDataset& dataset, const std::filesystem::path& path);
 // Reads a Minari dataset folder (or its main_data.hdf5 directly).
 OfflineDataset LoadMinari(const std::filesystem::path& path);
 
+// Writes a Minari dataset folder that `minari.load_dataset(dataset_id)` reads (with the folder at
+// $MINARI_DATASETS_PATH/<dataset_id>): <dir>/data/main_data.hdf5 (one group per episode,
+// observations with the final next observation, rsd's per-row infos under infos/) and
+// <dir>/data/metadata.json (Box spaces from the data's widths and action bounds, the rsd
+// environment's Gymnasium id, provenance). Needs next_observations; written to a temporary folder
+// and renamed, so a failed export leaves nothing half-written. An existing <dir> is an error.
+void SaveMinari(const OfflineDataset& dataset, const std::filesystem::path& dir, const std::string& dataset_id);
+
 // A directory or a Minari main_data.hdf5 goes to LoadMinari, any other file to LoadD4rl.
 OfflineDataset LoadDataset(const std::filesystem::path& path);
 

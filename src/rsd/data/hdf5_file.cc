@@ -10,6 +10,8 @@
 
 #include "rsd/core/error.h"
 
+#include <fmt/ranges.h>
+
 namespace rsd::data {
 namespace {
 
@@ -235,6 +237,34 @@ std::string Hdf5File::ReadString(const std::string& key) const {
   return out;
 }
 
+std::optional<std::string> Hdf5File::ReadScalarText(const std::string& key, std::string* what) const {
+  Hid dataset = OpenDataset(key);
+  Hid type(H5Dget_type(dataset.get()), H5Tclose);
+  Hid space(H5Dget_space(dataset.get()), H5Sclose);
+  const H5T_class_t kind = H5Tget_class(type.get());
+  const hssize_t points = H5Sget_simple_extent_npoints(space.get());
+  if (kind == H5T_STRING && points == 1) return ReadString(key);
+  if (points == 1 && kind == H5T_INTEGER) {
+    long long value = 0;
+    if (H5Dread(dataset.get(), H5T_NATIVE_LLONG, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value) >= 0) return std::to_string(value);
+  }
+  if (points == 1 && kind == H5T_FLOAT) {
+    double value = 0;
+    if (H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value) >= 0) return fmt::format("{}", value);
+  }
+  if (points == 1 && kind == H5T_ENUM) {  // h5py's booleans
+    const NumericArray<uint8_t> flag = ReadFlags(key);
+    if (flag.values.size() == 1) return flag.values[0] != 0 ? std::string("true") : std::string("false");
+  }
+  if (what != nullptr) {
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    std::vector<hsize_t> dims(static_cast<size_t>(std::max(rank, 0)));
+    if (rank > 0) H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+    *what = rank > 0 ? fmt::format("a {} array", fmt::join(dims, " × ")) : std::string("a value of an unsupported type");
+  }
+  return std::nullopt;
+}
+
 void Hdf5File::CreateGroup(const std::string& key) {
   if (HasLink(key)) return;
   const Hid properties = UntimedCreationProperties(H5P_GROUP_CREATE);
@@ -281,6 +311,15 @@ void Hdf5File::WriteString(const std::string& key, const std::string& value) {
   const char* text = value.c_str();
   RSD_CHECK(H5Dwrite(d.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &text) >= 0,
             "{}: writing '{}' failed", name_, key);
+}
+
+void Hdf5File::WriteIntAttribute(const std::string& key, const std::string& attribute, int64_t value) {
+  Hid object(H5Oopen(file_.get(), key.c_str(), H5P_DEFAULT), H5Oclose);
+  RSD_CHECK(object.valid(), "{}: no '{}' to attach attribute '{}' to", name_, key, attribute);
+  Hid space(H5Screate(H5S_SCALAR), H5Sclose);
+  Hid a(H5Acreate2(object.get(), attribute.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  RSD_CHECK(a.valid(), "{}: cannot create attribute '{}' on '{}'", name_, attribute, key);
+  RSD_CHECK(H5Awrite(a.get(), H5T_NATIVE_INT64, &value) >= 0, "{}: writing attribute '{}' failed", name_, attribute);
 }
 
 }  // namespace rsd::data

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,12 +69,17 @@ class Hdf5File {
   NumericArray<uint8_t> ReadFlags(const std::string& key) const;
   // Reads a scalar string dataset (fixed or variable length).
   std::string ReadString(const std::string& key) const;
+  // A string, or a single number or boolean, as text ("12", "0.5", "true"); empty for anything
+  // else (arrays, compound types), with `what` saying what it is ("a 64 × 17 array").
+  std::optional<std::string> ReadScalarText(const std::string& key, std::string* what = nullptr) const;
 
   void WriteFloats(const std::string& key, const std::vector<float>& values,
                    const std::vector<hsize_t>& dims);
   // Writes 0/1 flags as h5py's boolean enum, so Python reads them as numpy bool.
   void WriteFlags(const std::string& key, const std::vector<uint8_t>& values);
   void WriteString(const std::string& key, const std::string& value);
+  // An int64 attribute on a group or dataset (Minari's episode ids and step counts).
+  void WriteIntAttribute(const std::string& key, const std::string& attribute, int64_t value);
   void CreateGroup(const std::string& key);
 
  private:

@@ -96,7 +96,7 @@ class Report {
     std::string md = "# Suite results\n\n";
     if (!spec_.description.empty()) md += spec_.description + "\n\n";
     md += fmt::format("{} of {} cells finished. Each cell: mean ± std over the seeds that finished (n in the "
-                      "`seeds` column); the paper's value in brackets; **bold**: the best value of the column "
+                      "`seeds` column; one seed: its value); the paper's value in brackets; **bold**: the best value of the column "
                       "among the rows that use only the offline dataset.\n\n",
                       found_, cells_.size());
     md += NavigationTables();
@@ -209,7 +209,9 @@ class Report {
                         const std::optional<eval::PaperResult>& paper, int paper_digits) const {
     std::string cell = "—";
     if (r != nullptr) {
-      cell = Spread(Value(*r, metric, false), Value(*r, metric, true), digits);
+      // One seed has no spread: its value alone, not "± 0".
+      cell = r->seeds.size() < 2 ? Minus(fmt::format("{:.{}f}", Value(*r, metric, false), digits))
+                                 : Spread(Value(*r, metric, false), Value(*r, metric, true), digits);
       if (best && !r->method->privileged && Value(*r, metric, false) == *best) cell = "**" + cell + "**";
     }
     if (paper) {
