@@ -37,6 +37,11 @@ except ImportError as e:
     minari = None
     MINARI_MISSING = f"minari is not importable ({e}); scripts/setup-python.sh installs it in .venv"
 try:
+    import torch
+except ImportError as e:
+    torch = None
+    TORCH_MISSING = f"torch is not importable ({e}); Debian's python3-torch provides it"
+try:
     import h5py
 except ImportError as e:
     h5py = None
@@ -234,6 +239,47 @@ class RsdModule(unittest.TestCase):
         self.assertEqual(rsd.load_dataset(path)["metadata"]["iteration"], "12")
         run_rsd("data", "import", "d4rl", path, "--relabel", "hopper", "--out",
                 str(pathlib.Path(self.tmp.name) / "hopper-relabelled.h5"))
+
+
+    @unittest.skipIf(torch is None, TORCH_MISSING if torch is None else "")
+    def test_exported_weights_are_the_checkpoints(self):
+        for run, checkpoint_file in ((self.cql, "agent.pt"), (self.rsd_run, "model.pt")):
+            with self.subTest(run=run):
+                out = pathlib.Path(self.tmp.name) / ("export-" + pathlib.Path(run).name)
+                run_rsd("export", "--run", run, "--out", str(out))
+                description = json.loads((out / "model.json").read_text())
+                seed_dir = pathlib.Path(run) / "seed_0" / "checkpoints"
+                checkpoint = torch.jit.load(str(seed_dir / (seed_dir / "latest").read_text().strip() / checkpoint_file))
+                saved = dict(checkpoint.named_parameters())
+                saved.update(dict(checkpoint.named_buffers()))
+                for name, module in description["modules"].items():
+                    state = torch.load(out / module["torch"])
+                    self.assertEqual(sorted(state), sorted(module["tensors"]), name)
+                    safe = read_safetensors(out / module["safetensors"])
+                    for key, tensor in state.items():
+                        self.assertEqual(list(tensor.shape), module["tensors"][key], f"{name}.{key}")
+                        np.testing.assert_array_equal(safe[key], as_numpy(tensor), err_msg=f"{name}.{key}")
+                        # The checkpoint's own tensor of that name, where the archive names it alike.
+                        if f"{name}.{key}" in saved:
+                            np.testing.assert_array_equal(as_numpy(saved[f"{name}.{key}"]), as_numpy(tensor))
+                matched = sum(f"{n}.{k}" in saved for n, m in description["modules"].items() for k in m["tensors"])
+                self.assertGreater(matched, 0.5 * len(saved), "too few exported tensors found in the checkpoint")
+
+
+def as_numpy(tensor):
+    """Through a list: Debian's torch 1.13 cannot hand arrays to the venv's numpy 2 directly."""
+    return np.asarray(tensor.detach().reshape(-1).tolist(), dtype=np.float32).reshape(tuple(tensor.shape))
+
+
+def read_safetensors(path):
+    """The safetensors format by its specification: 8-byte header size, JSON header, raw data."""
+    raw = pathlib.Path(path).read_bytes()
+    size = int.from_bytes(raw[:8], "little")
+    header = json.loads(raw[8:8 + size])
+    header.pop("__metadata__", None)
+    data = raw[8 + size:]
+    return {k: np.frombuffer(data[v["data_offsets"][0]:v["data_offsets"][1]], dtype=np.float32).reshape(v["shape"])
+            for k, v in header.items()}
 
 
 if __name__ == "__main__":

@@ -62,5 +62,6 @@ void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterActCommand(CLI::App& app, CommandRegistry& commands);
 void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands);
+void RegisterExportCommand(CLI::App& app, CommandRegistry& commands);
 
 }  // namespace rsd::cli

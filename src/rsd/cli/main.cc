@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   rsd::cli::RegisterEvalCommand(app, commands);
   rsd::cli::RegisterBenchCommand(app, commands);
   rsd::cli::RegisterSuiteCommands(app, commands);
+  rsd::cli::RegisterExportCommand(app, commands);
   rsd::cli::CommandLine() = "rsd";
   for (int i = 1; i < argc; ++i) rsd::cli::CommandLine() += std::string(" ") + argv[i];
 
