@@ -21,6 +21,7 @@
 #include <thread>
 
 #include "rsd/core/rng.h"
+#include "cli/rsd_process.h"
 #include "test_util.h"
 
 namespace rsd {
@@ -29,27 +30,10 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-// `rsd ARGS` as a child process (the shell execs rsd, so the pid is rsd's own).
-pid_t Spawn(const std::string& arguments, const fs::path& log) {
-  const std::string command = "exec " + std::string(RSD_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
-}
+using testing::SpawnRsd;
+using testing::WaitForRsd;
 
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return status;
-}
-
-int RunToEnd(const std::string& arguments, const fs::path& log) {
-  const int status = Wait(Spawn(arguments, log));
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+int RunToEnd(const std::string& arguments, const fs::path& log) { return WaitForRsd(SpawnRsd(arguments, log)); }
 
 // Names under `dir` that a writer left behind (WriteAtomic's ".NAME.tmp-PID-N").
 std::vector<std::string> Temporaries(const fs::path& dir) {
@@ -73,7 +57,7 @@ struct KillOutcome {
 // appears under `watched` (kDuringWrite, giving up after 5 s), and reports what happened.
 KillOutcome StartAndKill(const std::string& arguments, const fs::path& log, KillAt when, std::chrono::microseconds delay,
                          const fs::path& watched) {
-  const pid_t pid = Spawn(arguments, log);
+  const pid_t pid = SpawnRsd(arguments, log);
   std::this_thread::sleep_for(delay);
   if (when == KillAt::kDuringWrite) {
     const Clock::time_point give_up = Clock::now() + std::chrono::seconds(5);
@@ -81,8 +65,7 @@ KillOutcome StartAndKill(const std::string& arguments, const fs::path& log, Kill
   }
   KillOutcome outcome;
   outcome.killed = kill(pid, SIGKILL) == 0;
-  const int status = Wait(pid);
-  outcome.killed = outcome.killed && WIFSIGNALED(status);
+  outcome.killed = outcome.killed && WaitForRsd(pid) == 128 + SIGKILL;
   outcome.mid_write = outcome.killed && !Temporaries(watched).empty();
   return outcome;
 }

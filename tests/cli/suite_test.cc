@@ -25,6 +25,7 @@
 #include "rsd/core/error.h"
 #include "rsd/risk/return_metrics.h"
 #include "rsd/suite/suite_spec.h"
+#include "cli/rsd_process.h"
 #include "test_util.h"
 
 namespace rsd {
@@ -111,22 +112,9 @@ config = "configs/baselines/cql_{task}_cpu.toml"
   EXPECT_EQ(data[2].path, fs::path("out/data/hopper-mixed.h5"));
 }
 
-// `rsd ARGS` in the background (the shell execs rsd, so the pid is rsd's own).
-pid_t Spawn(const std::string& arguments, const fs::path& log) {
-  const std::string command = "exec " + std::string(RSD_BINARY) + " " + arguments + " > " + log.string() + " 2>&1";
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execl("/bin/sh", "sh", "-c", command.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  return pid;
-}
+using testing::SpawnRsd;
 
-int RunRsd(const std::string& arguments, const fs::path& log) {
-  int status = 0;
-  waitpid(Spawn(arguments, log), &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
+int RunRsd(const std::string& arguments, const fs::path& log) { return testing::WaitForRsd(SpawnRsd(arguments, log)); }
 
 // Processes other than this test whose command line mentions `text`.
 int ProcessesMentioning(const std::string& text) {
@@ -251,7 +239,7 @@ TEST(SuiteRun, SecondRunnerIsRefusedKilledRunnerLeavesNoChildFailuresAreReported
                 dir / "c.log"), 0);
   const fs::path out = dir / "k";
   core::WriteFileAtomic(dir / "slow.toml", TinySuite((dir / "pm.h5").string(), 100000));
-  const pid_t runner = Spawn("suite run " + (dir / "slow.toml").string() + " --out " + out.string(), dir / "k.log");
+  const pid_t runner = SpawnRsd("suite run " + (dir / "slow.toml").string() + " --out " + out.string(), dir / "k.log");
   const fs::path train_log = out / "cells/pointmass-buffer/cql/s0/train.log";
   const Clock::time_point start = Clock::now();
   while (!fs::exists(out / "cells/pointmass-buffer/cql/s0/seed_0/checkpoints/latest") &&

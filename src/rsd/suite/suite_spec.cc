@@ -37,33 +37,31 @@ const toml::table* SubTable(const toml::table& root, const std::string& key, con
   return node->as_table();
 }
 
+// A scalar of type T at `key`: `fallback` when absent (an error when `required`), an error naming
+// the key and `expected` when it has another type.
+template <typename T>
+T Scalar(const toml::table& t, const std::string& key, const std::string& where, T fallback, bool required,
+         const char* expected) {
+  const toml::node* node = t.get(key);
+  if (node == nullptr) {
+    RSD_CHECK(!required, "suite {}: '{}' is required", where, key);
+    return fallback;
+  }
+  const std::optional<T> value = node->value_exact<T>();
+  RSD_CHECK(value.has_value(), "suite {}: '{}' must be {}", where, key, expected);
+  return *value;
+}
+
 std::string String(const toml::table& t, const std::string& key, const std::string& where, const std::string& fallback,
                    bool required = false) {
-  const toml::node* node = t.get(key);
-  if (node == nullptr) {
-    RSD_CHECK(!required, "suite {}: '{}' is required", where, key);
-    return fallback;
-  }
-  RSD_CHECK(node->is_string(), "suite {}: '{}' must be a string", where, key);
-  return node->as_string()->get();
+  return Scalar<std::string>(t, key, where, fallback, required, "a string");
 }
-
 int64_t Integer(const toml::table& t, const std::string& key, const std::string& where, int64_t fallback,
                 bool required = false) {
-  const toml::node* node = t.get(key);
-  if (node == nullptr) {
-    RSD_CHECK(!required, "suite {}: '{}' is required", where, key);
-    return fallback;
-  }
-  RSD_CHECK(node->is_integer(), "suite {}: '{}' must be a whole number", where, key);
-  return node->as_integer()->get();
+  return Scalar<int64_t>(t, key, where, fallback, required, "a whole number");
 }
-
 bool Boolean(const toml::table& t, const std::string& key, const std::string& where, bool fallback) {
-  const toml::node* node = t.get(key);
-  if (node == nullptr) return fallback;
-  RSD_CHECK(node->is_boolean(), "suite {}: '{}' must be true or false", where, key);
-  return node->as_boolean()->get();
+  return Scalar<bool>(t, key, where, fallback, false, "true or false");
 }
 
 std::vector<std::string> Strings(const toml::table& t, const std::string& key, const std::string& where,
