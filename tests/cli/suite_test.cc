@@ -112,6 +112,24 @@ config = "configs/baselines/cql_{task}_cpu.toml"
   EXPECT_EQ(data[2].path, fs::path("out/data/hopper-mixed.h5"));
 }
 
+// Every shipped suite parses, and every preset and collection config it names exists.
+TEST(SuiteSpec, ShippedSuitesNameExistingPresets) {
+  int suites = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(RSD_SOURCE_DIR) / "configs/suites")) {
+    if (entry.path().extension() != ".toml") continue;
+    SCOPED_TRACE(entry.path().string());
+    ++suites;
+    const suite::SuiteSpec spec = suite::LoadSuite(entry.path());
+    for (const suite::SuiteCell& c : suite::SuiteCells(spec)) {
+      EXPECT_TRUE(fs::exists(fs::path(RSD_SOURCE_DIR) / c.config)) << c.id << ": " << c.config;
+    }
+    for (const suite::SuiteTask& t : spec.tasks) {
+      EXPECT_TRUE(t.collect_config.empty() || fs::exists(fs::path(RSD_SOURCE_DIR) / t.collect_config)) << t.name;
+    }
+  }
+  EXPECT_GE(suites, 4);
+}
+
 using testing::SpawnRsd;
 
 int RunRsd(const std::string& arguments, const fs::path& log) { return testing::WaitForRsd(SpawnRsd(arguments, log)); }
