@@ -63,8 +63,12 @@ if(RSD_BUILD_PYTHON AND NOT RSD_SANITIZE AND NOT RSD_FUZZ)
   if(Python3_FOUND AND pybind11_FOUND)
     set(RSD_PYTHON ON)
     set(CMAKE_POSITION_INDEPENDENT_CODE ON)
-    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sysconfig; print(sysconfig.get_path('platlib', vars={'base': '', 'platbase': ''}).lstrip('/'))"
-                    OUTPUT_VARIABLE RSD_PYTHON_INSTALL_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+    # Under the install prefix: Debian's interpreters look in lib/python3.X/dist-packages (e.g.
+    # /usr/local/lib/python3.11/dist-packages), others in lib/python3.X/site-packages.
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sys; print('dist-packages' if any(p.endswith('dist-packages') for p in sys.path) else 'site-packages')"
+                    OUTPUT_VARIABLE RSD_PYTHON_PACKAGES OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set(RSD_PYTHON_INSTALL_DIR lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/${RSD_PYTHON_PACKAGES}
+        CACHE STRING "where cmake --install puts the rsd package, under the prefix")
     message(STATUS "rsd: building the Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}), pybind11 ${pybind11_VERSION}")
   else()
     message(STATUS "rsd: no Python module (needs python3-dev and pybind11-dev)")
