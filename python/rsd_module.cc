@@ -153,7 +153,7 @@ class PyEnv {
       obs = env_->Reset(next_seed_++);
       if (state) {
         env_->SetState(*state);
-        obs = *state;
+        obs = env_->Observation();
       }
     }
     return py::make_tuple(ToArray(obs, {static_cast<py::ssize_t>(obs.size())}), Info(envs::StepResult{}));

@@ -8,7 +8,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 venv=${RSD_VENV:-.venv}
-packages=(gymnasium==1.4.0 "minari[create]==0.5.4" h5py==3.16.0 pybind11==2.13.6)
+packages=(gymnasium==1.4.0 "minari[create]==0.5.4" h5py==3.16.0 pybind11==2.13.6 mujoco==3.2.7 imageio)
 
 if [ ! -x "$venv/bin/python" ]; then
   /usr/bin/python3 -m venv --system-site-packages "$venv"
@@ -16,7 +16,8 @@ fi
 if "$venv/bin/python" -c "
 import importlib.metadata as m
 assert m.version('gymnasium') == '1.4.0' and m.version('minari') == '0.5.4' and m.version('h5py') == '3.16.0'
-assert m.version('pybind11') == '2.13.6'
+assert m.version('pybind11') == '2.13.6' and m.version('mujoco') == '3.2.7'
+import imageio
 import jax" 2>/dev/null; then
   echo "setup-python: $venv has ${packages[*]}"
   exit 0

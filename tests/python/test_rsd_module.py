@@ -42,6 +42,12 @@ except ImportError as e:
     torch = None
     TORCH_MISSING = f"torch is not importable ({e}); Debian's python3-torch provides it"
 try:
+    import mujoco  # noqa: F401  (Gymnasium's MuJoCo robots need it)
+    import gymnasium.envs.mujoco  # noqa: F401
+    GYM_MUJOCO_MISSING = ""
+except Exception as e:  # ImportError, or Gymnasium's MuJoCo extras (imageio) missing
+    GYM_MUJOCO_MISSING = f"Gymnasium's MuJoCo robots are not importable ({e}); scripts/setup-python.sh installs them"
+try:
     import h5py
 except ImportError as e:
     h5py = None
@@ -264,6 +270,30 @@ class RsdModule(unittest.TestCase):
                             np.testing.assert_array_equal(as_numpy(saved[f"{name}.{key}"]), as_numpy(tensor))
                 matched = sum(f"{n}.{k}" in saved for n, m in description["modules"].items() for k in m["tensors"])
                 self.assertGreater(matched, 0.5 * len(saved), "too few exported tensors found in the checkpoint")
+
+    @unittest.skipIf(gymnasium is None or GYM_MUJOCO_MISSING, GYM_MUJOCO_MISSING or "gymnasium missing")
+    def test_robots_step_as_gymnasiums_v4(self):
+        # Penalties off, the same start state, the same random actions, until either episode ends.
+        # Tolerance 1e-9: the two run different MuJoCo builds (Debian's 2.2 here, PyPI's 3.x in
+        # Gymnasium), measured ≤ 1e-13 apart over these episodes.
+        for gym_name, name in (("Hopper-v4", "risky-hopper"), ("Walker2d-v4", "risky-walker2d")):
+            with self.subTest(robot=name):
+                theirs = gymnasium.make(gym_name).unwrapped
+                ours = rsd.make(name, penalty_probability=0.0)
+                theirs.reset(seed=0)
+                state = [float(v) for v in np.concatenate([theirs.data.qpos, theirs.data.qvel])]
+                obs, _ = ours.reset(seed=0, options={"state": state})
+                np.testing.assert_allclose(obs, theirs._get_obs(), atol=1e-12)
+                rng = np.random.default_rng(1)
+                for t in range(200):
+                    action = rng.uniform(-1, 1, theirs.action_space.shape[0])
+                    o1, r1, term1, _, _ = theirs.step(action)
+                    o2, r2, term2, _, _ = ours.step(action)
+                    np.testing.assert_allclose(o2, o1, atol=1e-9, err_msg=f"step {t}")
+                    self.assertAlmostEqual(r2, r1, delta=1e-9, msg=f"step {t}")
+                    self.assertEqual(term2, term1, f"termination at step {t}")
+                    if term1:
+                        break
 
 
 def as_numpy(tensor):

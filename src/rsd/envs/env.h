@@ -52,6 +52,8 @@ class Env {
   // Puts the environment in the state a given observation describes (for replays that start
   // mid-episode); an error naming the expected layout if that is not possible.
   virtual void SetState(const std::vector<double>& state) = 0;
+  // The observation of the current state (after Reset, Step or SetState).
+  virtual std::vector<double> Observation() const = 0;
   // The agent's (x, y) in the arena, for path plots; empty for environments without one.
   virtual std::vector<double> Position() const { return {}; }
 };

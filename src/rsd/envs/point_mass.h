@@ -34,12 +34,12 @@ class RiskyPointMass : public Env {
   StepResult Step(const std::vector<double>& action) override;
   void SetState(const std::vector<double>& state) override;
   std::vector<double> Position() const override { return {x_, y_}; }
+  std::vector<double> Observation() const override;
 
   bool InDisk(double x, double y) const;
   const PointMassOptions& options() const { return options_; }
 
  private:
-  std::vector<double> Observation() const;
   PointMassOptions options_;
   EnvSpec spec_;
   core::Rng rng_{0};

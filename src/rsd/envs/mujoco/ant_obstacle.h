@@ -39,7 +39,7 @@ class RiskyAnt : public MujocoEnv {
   std::vector<double> Position() const override;
 
   bool InDisk(double x, double y) const;
-  std::vector<double> Observation() const;
+  std::vector<double> Observation() const override;
   const AntObstacleOptions& options() const { return options_; }
 
  private:

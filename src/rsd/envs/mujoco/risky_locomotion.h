@@ -43,7 +43,7 @@ class RiskyLocomotion : public MujocoEnv {
 
   // gym v3's health rule on the current state (always true for the cheetah).
   bool IsHealthy() const;
-  std::vector<double> Observation() const;
+  std::vector<double> Observation() const override;
   const LocomotionOptions& options() const { return options_; }
 
  private:
