@@ -31,7 +31,7 @@ void PrintPlan(const SuiteArgs& args) {
   }
   for (const suite::SuiteCell& c : suite::SuiteCells(spec)) {
     const fs::path dir = suite::CellDir(args.out, c);
-    const char* state = fs::exists(dir / "cell.json")    ? "done"
+    const char* state = suite::CellFinished(args.out, c)  ? "done"
                         : fs::exists(dir / "train.json") ? "eval"
                         : fs::exists(dir)                ? "resume"
                                                          : "train";

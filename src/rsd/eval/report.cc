@@ -14,8 +14,6 @@ namespace fs = std::filesystem;
 namespace rsd::eval {
 namespace {
 
-// Navigation tasks end at a goal; the locomotion robots' only termination is a fall.
-bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
 
 // The paper's row for the run's algorithm and task (Tables 1-2, eval/paper_tables.h), empty when
 // it has none. Locomotion tables give mean and CVaR_0.1 only; the navigation violations are totals
@@ -73,6 +71,8 @@ std::string InferenceCell(const nlohmann::json& e) {
 }
 
 }  // namespace
+
+bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
 
 void RecordCommand(const fs::path& run, const std::string& command) {
   core::CreateDirectories(run);

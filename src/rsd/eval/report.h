@@ -10,6 +10,9 @@
 
 namespace rsd::eval {
 
+// Navigation tasks (PointMass, Ant) end at a goal; the locomotion robots' only termination is a fall.
+bool IsNavigation(const std::string& env);
+
 // Appends one command line to <run>/commands.txt.
 void RecordCommand(const std::filesystem::path& run, int argc, char** argv);
 void RecordCommand(const std::filesystem::path& run, const std::string& command);

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace rsd::suite {
 namespace {
 
-bool IsNavigation(const std::string& env) { return env == "risky-pointmass" || env == "risky-ant"; }
+using eval::IsNavigation;
 
 // The metrics the tables show, as eval/<risk>.json names them per seed.
 const std::vector<std::string> kMetrics = {"mean", "median", "cvar_0.1", "violations", "penalties", "goal_reached",
@@ -119,7 +119,7 @@ class Report {
   void Collect() {
     for (const SuiteCell& c : cells_) {
       const fs::path dir = CellDir(out_, c);
-      if (!fs::exists(dir / "cell.json")) continue;
+      if (!CellFinished(out_, c)) continue;
       ++found_;
       const nlohmann::json cell = nlohmann::json::parse(core::ReadFile(dir / "cell.json"));
       std::vector<std::string> risks;

@@ -161,7 +161,7 @@ class Runner {
     SuiteRunSummary summary;
     summary.cells = static_cast<int>(cells_.size());
     for (const SuiteCell& c : cells_) {
-      if (fs::exists(CellDir(options_.out, c) / "cell.json")) ++summary.finished_before;
+      if (CellFinished(options_.out, c)) ++summary.finished_before;
     }
     std::cout << fmt::format("suite {}: {} datasets, {} cells ({} methods), {} finished; {} jobs at a time\n",
                              options_.suite_file.string(), datasets_.size(), cells_.size(), spec_.methods.size(),
@@ -242,7 +242,7 @@ class Runner {
 
   int CountFinished() const {
     int n = 0;
-    for (const SuiteCell& c : cells_) n += fs::exists(CellDir(options_.out, c) / "cell.json") ? 1 : 0;
+    for (const SuiteCell& c : cells_) n += CellFinished(options_.out, c) ? 1 : 0;
     return n;
   }
 
@@ -252,7 +252,7 @@ class Runner {
       const SuiteCell& c = cells_[i];
       if (failed_cells_.count(i) || IsRunning(Stage::kTrain, i)) continue;
       const fs::path dir = CellDir(options_.out, c);
-      if (fs::exists(dir / "cell.json")) continue;
+      if (CellFinished(options_.out, c)) continue;
       const size_t d = DatasetIndex(c.dataset_id);
       if (failed_datasets_.count(d)) {
         failed_cells_[i] = failed_datasets_[d];
@@ -443,7 +443,7 @@ class Runner {
     double left = 0;
     bool known = true;
     for (size_t i = 0; i < cells_.size(); ++i) {
-      if (fs::exists(CellDir(options_.out, cells_[i]) / "cell.json")) {
+      if (CellFinished(options_.out, cells_[i])) {
         ++finished;
         continue;
       }
@@ -494,6 +494,7 @@ class Runner {
 }  // namespace
 
 fs::path CellDir(const fs::path& out, const SuiteCell& cell) { return out / "cells" / cell.id; }
+bool CellFinished(const fs::path& out, const SuiteCell& cell) { return fs::exists(CellDir(out, cell) / "cell.json"); }
 
 SuiteRunSummary RunSuite(const SuiteRunOptions& options) {
   RSD_CHECK(options.jobs >= 1, "--jobs must be at least 1, got {}", options.jobs);

@@ -38,7 +38,8 @@ struct SuiteRunSummary {
 // the summary counts them and names their logs.
 SuiteRunSummary RunSuite(const SuiteRunOptions& options);
 
-// The run directory of a cell.
+// The run directory of a cell, and whether the cell is finished (its cell.json exists).
 std::filesystem::path CellDir(const std::filesystem::path& out, const SuiteCell& cell);
+bool CellFinished(const std::filesystem::path& out, const SuiteCell& cell);
 
 }  // namespace rsd::suite

@@ -14,6 +14,7 @@
 #include "rsd/agents/baselines/registry.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
+#include "rsd/eval/report.h"
 #include "rsd/risk/risk_measure.h"
 
 namespace fs = std::filesystem;
@@ -107,7 +108,7 @@ SuiteTask ParseTask(const std::string& name, const toml::table& t) {
   SuiteTask task;
   task.name = name;
   task.env = String(t, "env", where, "", true);
-  const bool navigation = task.env == "risky-pointmass" || task.env == "risky-ant";
+  const bool navigation = eval::IsNavigation(task.env);
   task.qualities = Strings(t, "qualities", where, navigation ? std::vector<std::string>{"buffer"}
                                                              : std::vector<std::string>{"medium"});
   RSD_CHECK(!task.qualities.empty(), "suite {}: 'qualities' lists no data quality", where);
