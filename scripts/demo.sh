@@ -26,6 +26,9 @@ else
 fi
 train_flags=()
 if [ -f "$run/seed_0/checkpoints/latest" ]; then train_flags=(--resume); fi
+# Both cores: two data-parallel processes train the one model 1.5-1.9x faster than one process on
+# 2 cores, where LibTorch's intra-op threads are slower than one (docs/DISTRIBUTED.md).
+if [ "$(nproc)" -ge 2 ]; then train_flags+=(--nproc 2); fi
 stage train "$rsd" train --data "$data" --config configs/pointmass_cpu.toml --out "$run" --seeds 0 "${train_flags[@]}"
 stage eval "$rsd" eval --run "$run" --env risky-pointmass --risk cvar:0.1,mean,upper:0.1 --no-reference
 

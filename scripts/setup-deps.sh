@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   cmake g++ make pkg-config
   libtorch-dev libopenblas0-pthread      # LibTorch 1.13 CPU; without OpenBLAS-pthread it is ~15x slower
+  libgloo-dev                            # headers of the Gloo backend LibTorch's c10d uses (rsd train --nproc)
   libmujoco-dev libqhull-dev             # MuJoCo 2.2.2; its CMake config needs qhull
   libhdf5-dev                            # D4RL / Minari dataset files
   libtomlplusplus-dev nlohmann-json3-dev libcli11-dev libfmt-dev libspdlog-dev

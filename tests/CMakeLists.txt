@@ -58,6 +58,9 @@ rsd_add_binary_test(rsd_end_to_end_test EndToEnd 500 eval/end_to_end_test.cc)
 # The table of bad inputs (tests/cli/bad_inputs.txt) and SIGKILL during train, collect and eval.
 rsd_add_binary_test(rsd_bad_inputs_test BadInputs 200 cli/bad_inputs_test.cc)
 rsd_add_binary_test(rsd_kill_resume_test KillAndResume 300 cli/kill_resume_test.cc)
+# Data-parallel training (issue #23): ranks on loopback against one process, resume, failures.
+rsd_add_binary_test(rsd_distributed_test Distributed 250 cli/distributed_test.cc)
+target_link_libraries(rsd_distributed_test PRIVATE rsd::distributed rsd::agents)
 
 # The offline baselines and their shared toolkit.
 rsd_add_test_binary(rsd_baselines_tests fast baselines/quantile_test.cc baselines/conservative_penalty_test.cc

@@ -1,7 +1,7 @@
 rsd_add_library(agents
   SOURCES checkpoint_layout.cc rs_diffuser/options.cc rs_diffuser/rs_diffuser.cc rs_diffuser/model_file.cc
           rs_diffuser/trainer.cc run_dir.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc
-  DEPS rsd::core rsd::data rsd::envs rsd::risk rsd::nn rsd::diffusion rsd::critic rsd::dynamics rsd_torch
+  DEPS rsd::core rsd::data rsd::envs rsd::risk rsd::nn rsd::diffusion rsd::critic rsd::dynamics rsd::distributed rsd_torch
        nlohmann_json::nlohmann_json)
 target_compile_definitions(rsd_agents PRIVATE RSD_VERSION_STRING="${PROJECT_VERSION}"
                            RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -53,6 +53,12 @@ inline std::string& CommandLine() {
   return line;
 }
 
+// The same, word by word, without the program name (for commands that start copies of themselves).
+inline std::vector<std::string>& CommandArguments() {
+  static std::vector<std::string> words;
+  return words;
+}
+
 void RegisterDataCommands(CLI::App& app, CommandRegistry& commands);
 void RegisterEnvCommands(CLI::App& app, CommandRegistry& commands);
 void RegisterCollectCommand(CLI::App& app, CommandRegistry& commands);

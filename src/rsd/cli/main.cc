@@ -29,7 +29,10 @@ int main(int argc, char** argv) {
   rsd::cli::RegisterSuiteCommands(app, commands);
   rsd::cli::RegisterExportCommand(app, commands);
   rsd::cli::CommandLine() = "rsd";
-  for (int i = 1; i < argc; ++i) rsd::cli::CommandLine() += std::string(" ") + argv[i];
+  for (int i = 1; i < argc; ++i) {
+    rsd::cli::CommandLine() += std::string(" ") + argv[i];
+    rsd::cli::CommandArguments().emplace_back(argv[i]);
+  }
 
   try {
     app.parse(argc, argv);

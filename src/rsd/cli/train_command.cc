@@ -15,6 +15,8 @@
 #include "rsd/core/atomic_file.h"
 #include "rsd/data/dataset_io.h"
 #include "rsd/data/dataset_summary.h"
+#include "rsd/distributed/local_launcher.h"
+#include "rsd/distributed/process_group.h"
 #include "rsd/eval/report.h"
 
 #include <nlohmann/json.hpp>
@@ -32,7 +34,23 @@ struct TrainArgs {
   std::string seeds;
   bool resume = false;
   std::string algo;  // "" : the config's train.algo (default rs-diffuser)
+  int nproc = 1;     // > 1: start that many local ranks (distributed/local_launcher.h)
+  distributed::DistributedOptions dist;  // this process's rank in a data-parallel job
 };
+
+// The command line without --nproc, for the ranks the launcher starts.
+std::vector<std::string> ArgumentsWithoutNproc() {
+  std::vector<std::string> out;
+  const std::vector<std::string>& in = CommandArguments();
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == "--nproc") {
+      ++i;  // and its value
+    } else if (in[i].rfind("--nproc=", 0) != 0) {
+      out.push_back(in[i]);
+    }
+  }
+  return out;
+}
 
 // What the run was trained on: path, size, behaviour statistics and provenance, for the report.
 void WriteDatasetRecord(const fs::path& path, const std::string& source, const data::OfflineDataset& d) {
@@ -68,6 +86,10 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
 // CQL, CODAC, …: the shared offline trainer, one agent per seed.
 void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Config& config,
                       const data::OfflineDataset& dataset) {
+  RSD_CHECK(!args.dist.active(),
+            "data-parallel training (--nproc, --world-size) is built for rs-diffuser so far; train {} in one process "
+            "and use --seeds with several processes (or rsd suite run --jobs 2) to keep every core busy",
+            algo);
   agents::offline::OfflineTrainOptions options = agents::offline::ReadOfflineTrainOptions(config);
   // Build the agent once so that its options are read (and checked) before any work.
   agents::baselines::MakeBaseline(algo, agents::offline::DatasetAgentSpec(dataset), config, 0);
@@ -90,6 +112,14 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
 }
 
 void RunTrain(const TrainArgs& args) {
+  if (args.nproc > 1) {
+    RSD_CHECK(!args.dist.active(), "--nproc starts its ranks itself; leave out --world-size and --rank");
+    distributed::RunLocalWorkers(ArgumentsWithoutNproc(), args.nproc, args.dist.timeout_s);
+    return;
+  }
+  distributed::CheckDistributedOptions(args.dist);
+  const bool writer = args.dist.rank == 0;  // rank 0 writes the run directory and reports
+  if (!writer) spdlog::set_level(spdlog::level::warn);
   const fs::path run(args.out);
   const fs::path saved_config = run / "config.toml";
   core::Config config;
@@ -126,14 +156,26 @@ void RunTrain(const TrainArgs& args) {
   for (int64_t seed : seeds) {  // every check before the run folder is touched
     agents::CheckTrainingData(dataset, args.data, options, agents::SeedDir(run, seed), args.resume);
   }
-  PrepareRunDir(args, seeds, config, dataset);
+  if (writer) PrepareRunDir(args, seeds, config, dataset);
+  std::unique_ptr<distributed::ProcessGroup> group;
+  if (args.dist.active()) {
+    spdlog::info("rank {} of {}: joining the job at {}:{}", args.dist.rank, args.dist.world_size,
+                 args.dist.master_addr, args.dist.master_port);
+    group = distributed::ProcessGroup::Join(args.dist);
+  }
 
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);
     const fs::path dir = agents::SeedDir(run, seed);
     const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
-    const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this);
+    const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this, group.get());
+    if (!writer) continue;
+    if (group) {
+      std::cout << fmt::format("seed {}: {} processes; {:.1f}s of {:.1f}s in all-reduce and waiting ({:.1f}%)\n", seed,
+                               args.dist.world_size, s.comm_seconds, s.seconds,
+                               100.0 * s.comm_seconds / std::max(s.seconds, 1e-9));
+    }
     std::cout << fmt::format(
         "seed {}: steps {}→{} in {:.1f}s  planner {:.4f}  critic {:.4f}  invdyn {:.4f}{}  → {}\n", seed,
         s.first_step, s.last_step, s.seconds, s.planner_loss, s.critic_loss, s.invdyn_loss,
@@ -155,6 +197,16 @@ void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--seeds", args->seeds, "train one model per seed, e.g. 0,1,2,3,4 (default: train.seed)");
   cmd->add_flag("--resume", args->resume, "continue from each seed's checkpoints/latest");
   cmd->add_option("--algo", args->algo, "rs-diffuser (default), cql, codac, oraac, owcpg, diffusion-ql or udac (sets train.algo)");
+  // Data-parallel training (rs-diffuser): the flags a cluster launcher passes (docs/DISTRIBUTED.md).
+  cmd->add_option("--nproc", args->nproc, "train with N processes on this machine (data-parallel, rs-diffuser)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--world-size", args->dist.world_size, "processes in a multi-machine job (with --rank)");
+  cmd->add_option("--rank", args->dist.rank, "this process's rank, 0 … world-size − 1 (rank 0 writes the run)");
+  cmd->add_option("--master-addr", args->dist.master_addr, "host of rank 0, where the job meets (default 127.0.0.1)");
+  cmd->add_option("--master-port", args->dist.master_port, "port rank 0 listens on (default 29500)");
+  cmd->add_option("--dist-timeout", args->dist.timeout_s,
+                  "seconds a rank waits for the others (joining, each all-reduce) before it stops with an error "
+                  "(default 300)");
   commands.Add(cmd, [args] { RunTrain(*args); });
 }
 

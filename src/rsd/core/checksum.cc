@@ -10,18 +10,23 @@
 
 namespace rsd::core {
 
+uint64_t Fnv1a64(const void* data, size_t size, uint64_t hash) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < size; ++i) {
+    hash ^= bytes[i];
+    hash *= 1099511628211ULL;  // FNV prime
+  }
+  return hash;
+}
+
 std::string FileDigest(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   RSD_CHECK(in.good(), "cannot read {} to check its digest", path.string());
-  uint64_t hash = 1469598103934665603ULL;  // FNV-1a 64 offset basis
+  uint64_t hash = kFnvOffsetBasis;
   std::vector<char> buffer(1 << 16);
   while (in) {
     in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    const std::streamsize n = in.gcount();
-    for (std::streamsize i = 0; i < n; ++i) {
-      hash ^= static_cast<unsigned char>(buffer[static_cast<size_t>(i)]);
-      hash *= 1099511628211ULL;  // FNV prime
-    }
+    hash = Fnv1a64(buffer.data(), static_cast<size_t>(in.gcount()), hash);
   }
   return fmt::format("fnv1a64:{:016x}", hash);
 }

@@ -76,6 +76,24 @@ void WindowSampler::EmphasizeFlaggedWindows(const std::vector<float>& flags, dou
   flagged_fraction_ = fraction;
 }
 
+PlanBatch PlanBatch::Rows(int64_t first, int64_t count) const {
+  const int64_t b = plan.size(0);
+  RSD_CHECK(first >= 0 && count >= 1 && first + count <= b, "rows [{}, {}) lie outside a batch of {}", first,
+            first + count, b);
+  const auto part = [&](const at::Tensor& t) { return t.defined() ? t.narrow(0, first, count) : t; };
+  PlanBatch out;
+  out.state = part(state);
+  out.plan = part(plan);
+  out.returns = part(returns);
+  out.action = part(action);
+  out.next_state = part(next_state);
+  out.has_next = part(has_next);
+  out.frame_flags = part(frame_flags);
+  out.rows.assign(rows.begin() + first, rows.begin() + first + count);
+  out.slice = {slice.First() + first, slice.Rows(b)};
+  return out;
+}
+
 PlanBatch WindowSampler::Sample(int batch_size) {
   RSD_CHECK(batch_size > 0, "batch size must be positive, got {}", batch_size);
   std::vector<int64_t> rows(batch_size);

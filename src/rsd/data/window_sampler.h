@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "rsd/core/rng.h"
+#include "rsd/core/row_slice.h"
 #include "rsd/data/normalizer.h"
 #include "rsd/data/offline_dataset.h"
 #include "rsd/data/penalty_resampling.h"
@@ -30,6 +31,10 @@ struct PlanBatch {
   at::Tensor has_next;  // [B] float32, 1 where s_{t+1} is a real next state for inverse dynamics
   at::Tensor frame_flags;  // [B, H+1] float32 0/1 per frame (SetFrameFlags), else undefined
   std::vector<int64_t> rows;  // the dataset rows t
+  core::RowSlice slice;       // where these rows sit in a global batch (data-parallel training)
+
+  // Rows [first, first + count) of this batch, with `slice` saying where they came from.
+  PlanBatch Rows(int64_t first, int64_t count) const;
 };
 
 class WindowSampler {

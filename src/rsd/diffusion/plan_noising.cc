@@ -10,14 +10,17 @@ at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state) {
   return torch::cat({state.unsqueeze(1), x.narrow(1, 1, x.size(1) - 1)}, 1);
 }
 
-NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator) {
+NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator,
+                       const core::RowSlice& rows) {
   RSD_CHECK(plan.dim() == 3 && plan.size(1) >= 2, "plans must be [B, H+1, D] with H ≥ 1, got [{}]",
             fmt::join(plan.sizes(), ", "));
   const int64_t b = plan.size(0);
   const double t_min = schedule.options().t_min;
   NoisedPlans out;
-  out.t = torch::rand({b}, generator, torch::kFloat32) * (1.0 - t_min) + t_min;
-  out.noise = torch::randn(plan.sizes(), generator, torch::kFloat32);
+  const int64_t drawn = rows.Rows(b), first = rows.First();
+  RSD_CHECK(first + b <= drawn, "row slice [{}, {}) lies outside its global batch of {}", first, first + b, drawn);
+  out.t = (torch::rand({drawn}, generator, torch::kFloat32) * (1.0 - t_min) + t_min).narrow(0, first, b);
+  out.noise = torch::randn({drawn, plan.size(1), plan.size(2)}, generator, torch::kFloat32).narrow(0, first, b);
   out.noise.select(1, 0).zero_();
   const at::Tensor alpha_bar = schedule.AlphaBar(out.t).view({b, 1, 1});
   out.x_t = alpha_bar.sqrt() * plan + (1 - alpha_bar).sqrt() * out.noise;

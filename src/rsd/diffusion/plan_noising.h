@@ -8,6 +8,7 @@
 #include <ATen/core/Generator.h>
 #include <ATen/core/Tensor.h>
 
+#include "rsd/core/row_slice.h"
 #include "rsd/diffusion/noise_schedule.h"
 
 namespace rsd::diffusion {
@@ -18,8 +19,11 @@ struct NoisedPlans {
   at::Tensor t;      // [B] float32 diffusion times ~ U(t_min, 1)
 };
 
-// Draws t ~ U(t_min, 1) and ε ~ N(0, I) from `generator`.
-NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator);
+// Draws t ~ U(t_min, 1) and ε ~ N(0, I) from `generator`. With a RowSlice, `plan` is rows
+// [first, first + B) of a global batch: t and ε are drawn for all its rows and these are kept, so a
+// batch split between processes sees the noise the unsplit batch would.
+NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator,
+                       const core::RowSlice& rows = {});
 
 // Replaces frame 0 of x [B, H+1, D] with `state` [B, D] (returns a new tensor).
 at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state);

@@ -22,7 +22,7 @@ class MlpInverseDynamics : public InverseDynamics {
       : net_(nn::MlpOptions{2 * obs_dim, o.hidden, act_dim, o.hidden_layers, "mish"}) {}
 
   at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
-                  const at::Tensor& mask, at::Generator& /*generator*/) override {
+                  const at::Tensor& mask, at::Generator& /*generator*/, const core::RowSlice& /*rows*/) override {
     const at::Tensor predicted = torch::tanh(net_->forward(torch::cat({s, s_next}, -1)));
     return MaskedMean((predicted - action).pow(2).mean(-1), mask);
   }
@@ -65,11 +65,13 @@ class DiffusionInverseDynamics : public InverseDynamics {
   }
 
   at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
-                  const at::Tensor& mask, at::Generator& generator) override {
+                  const at::Tensor& mask, at::Generator& generator, const core::RowSlice& rows) override {
     const int64_t b = action.size(0);
-    const at::Tensor k = torch::randint(1, steps_ + 1, {b}, generator, torch::kInt64);
+    const int64_t drawn = rows.Rows(b), first = rows.First();
+    const at::Tensor k = torch::randint(1, steps_ + 1, {drawn}, generator, torch::kInt64).narrow(0, first, b);
     const at::Tensor ab = torch::tensor(alpha_bar_, torch::kFloat64).to(torch::kFloat32).index({k}).unsqueeze(1);
-    const at::Tensor noise = torch::randn(action.sizes(), generator, torch::kFloat32);
+    const at::Tensor noise =
+        torch::randn({drawn, action.size(1)}, generator, torch::kFloat32).narrow(0, first, b);
     const at::Tensor a_k = ab.sqrt() * action + (1 - ab).sqrt() * noise;
     const at::Tensor predicted = net_->forward(a_k, torch::cat({s, s_next}, -1), k.to(torch::kFloat32));
     return MaskedMean((predicted - noise).pow(2).mean(-1), mask);

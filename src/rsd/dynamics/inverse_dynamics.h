@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "rsd/core/row_slice.h"
+
 namespace rsd::dynamics {
 
 struct InverseDynamicsOptions {
@@ -29,9 +31,10 @@ struct InverseDynamicsOptions {
 class InverseDynamics {
  public:
   virtual ~InverseDynamics() = default;
-  // Masked regression/denoising loss; mask [B] is 1 where s_next is a real successor.
+  // Masked regression/denoising loss; mask [B] is 1 where s_next is a real successor. `rows`: the
+  // rows of a global batch these are (random draws cover the whole batch; see core/row_slice.h).
   virtual at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
-                          const at::Tensor& mask, at::Generator& generator) = 0;
+                          const at::Tensor& mask, at::Generator& generator, const core::RowSlice& rows = {}) = 0;
   virtual at::Tensor Predict(const at::Tensor& s, const at::Tensor& s_next,
                              at::Generator& generator) = 0;
   // The learned weights, for optimizers and checkpoints.

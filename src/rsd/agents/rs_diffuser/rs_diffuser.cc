@@ -74,7 +74,7 @@ at::Tensor RsDiffuser::RawActions(const at::Tensor& unit) const {
 Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
                                  const data::PlanBatch* critic_batch) {
   Losses losses;
-  const diffusion::NoisedPlans noised = diffusion::NoisePlans(schedule_, batch.plan, generator);
+  const diffusion::NoisedPlans noised = diffusion::NoisePlans(schedule_, batch.plan, generator, batch.slice);
   losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
 
   // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
@@ -84,7 +84,7 @@ Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& ge
     critic_x = cb.plan;
     critic_t = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
   } else if (critic_batch != nullptr) {
-    const diffusion::NoisedPlans critic_noised = diffusion::NoisePlans(schedule_, cb.plan, generator);
+    const diffusion::NoisedPlans critic_noised = diffusion::NoisePlans(schedule_, cb.plan, generator, cb.slice);
     critic_x = critic_noised.x_t;
     critic_t = critic_noised.t;
   } else {
@@ -109,7 +109,7 @@ Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& ge
   }
 
   losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action),
-                                batch.has_next, generator);
+                                batch.has_next, generator, batch.slice);
   return losses;
 }
 

@@ -19,6 +19,7 @@
 #include "rsd/data/penalty_resampling.h"
 #include "rsd/data/returns.h"
 #include "rsd/data/window_sampler.h"
+#include "rsd/distributed/gradient_averager.h"
 #include "rsd/nn/runtime.h"
 
 namespace fs = std::filesystem;
@@ -141,6 +142,34 @@ data::ReturnScale ResampledReturnScale(const std::vector<double>& rtg, const dat
   return scale;
 }
 
+// Every rank must train the same model on the same data from the same state: digests of the data
+// and of the weights, compared across ranks before the first step (and the weights at every
+// checkpoint, which would catch ranks drifting apart).
+int64_t DatasetDigest(const data::OfflineDataset& d) {
+  uint64_t h = core::Fnv1a64(d.observations.data(), d.observations.size() * sizeof(float));
+  h = core::Fnv1a64(d.actions.data(), d.actions.size() * sizeof(float), h);
+  h = core::Fnv1a64(d.rewards.data(), d.rewards.size() * sizeof(float), h);
+  h = core::Fnv1a64(d.terminals.data(), d.terminals.size(), h);
+  return static_cast<int64_t>(h >> 1);  // non-negative, for the int64 min/max comparison
+}
+
+int64_t WeightsDigest(RsDiffuser& model) {
+  uint64_t h = core::kFnvOffsetBasis;
+  const std::vector<std::shared_ptr<torch::nn::Module>> modules = {model.planner().ptr(), model.critic().ptr(),
+                                                                   model.invdyn().module()};
+  for (const auto& module : modules) {
+    for (const at::Tensor& p : module->parameters()) {
+      const at::Tensor c = p.detach().contiguous();
+      h = core::Fnv1a64(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size(), h);
+    }
+  }
+  return static_cast<int64_t>(h >> 1);
+}
+
+// Gradients travel in buckets of this size, all in flight together; at rsd's model sizes the
+// whole model is one to a few buckets (the d_model-256 planner's 3.3 M parameters: 4).
+constexpr double kBucketMiB = 4.0;
+
 void CheckFinite(double value, const char* name, int64_t step) {
   RSD_CHECK(std::isfinite(value),
             "training step {}: the {} loss is {}; nothing was saved for this step. Lower train.lr, "
@@ -205,9 +234,16 @@ void CheckTrainingData(const data::OfflineDataset& dataset, const std::string& s
 }
 
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
-                             const fs::path& run_dir, bool resume) {
+                             const fs::path& run_dir, bool resume, distributed::ProcessGroup* group) {
   const TrainOptions& to = options.train;
   CheckTrainingData(dataset, "(the training data)", options, run_dir, resume);
+  const int world = group != nullptr ? group->world_size() : 1;
+  const int rank = group != nullptr ? group->rank() : 0;
+  const bool writer = rank == 0;  // the rank that writes the log and the checkpoints
+  RSD_CHECK(to.batch % world == 0,
+            "train.batch ({}) must split evenly between the {} processes; choose a multiple of {}", to.batch, world,
+            world);
+  const int64_t local_rows = to.batch / world;
   nn::ConfigureRuntime(to.threads);
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
   std::optional<data::PenaltyResampler> resampler;
@@ -265,31 +301,54 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
                      static_cast<double>(dataset.size()));
   }
   if (resume) LoadTrainState(resume_dir, state);
+  std::optional<distributed::GradientAverager> averager;
+  if (group != nullptr) {
+    group->CheckAgree("the number of processes", world);
+    group->CheckAgree("the training seed", static_cast<int64_t>(to.seed));
+    group->CheckAgree("train.steps", to.steps);
+    group->CheckAgree("train.batch", to.batch);
+    group->CheckAgree("the step training starts from (the checkpoint read)", state.step);
+    group->CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
+    group->CheckAgree("the model's weights before the first step", WeightsDigest(*model));
+    averager.emplace(*group, kBucketMiB);
+    averager->AddGroup(model->planner()->parameters());
+    averager->AddGroup(model->critic()->parameters());
+    averager->AddGroup(model->invdyn().module()->parameters());
+    if (ranking_critic) averager->AddGroup(ranking_critic->parameters());
+    if (writer) {
+      spdlog::info("data-parallel: {} processes, {} of the {} rows each; {:.2f} M parameters averaged per step",
+                   world, local_rows, to.batch, static_cast<double>(averager->parameters()) / 1e6);
+    }
+  }
   TrainSummary summary;
   summary.first_step = state.step;
   const fs::path log_path = run_dir / "train_log.csv";
-  TruncateLog(log_path, state.step, ranking_critic ? kLogHeaderWithRanker : kLogHeader);
+  if (writer) TruncateLog(log_path, state.step, ranking_critic ? kLogHeaderWithRanker : kLogHeader);
 
-  core::ProgressLine progress("train", to.steps);
+  std::optional<core::ProgressLine> progress;  // rank 0's terminal only
+  if (writer) progress.emplace("train", to.steps);
+  const auto started = std::chrono::steady_clock::now();
   TrainState::LogWindow& window = state.window;
   auto window_start = std::chrono::steady_clock::now();
   while (state.step < to.steps) {
-    const data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
+    // Every rank draws the whole batch (the same rows and random streams as one process would)
+    // and keeps its own rows.
+    data::PlanBatch batch = state.sampler->Sample(static_cast<int>(to.batch));
     std::optional<data::PlanBatch> critic_batch;
     if (emphasize) critic_batch = state.sampler->SampleEmphasized(static_cast<int>(to.batch));
+    if (world > 1) {
+      batch = batch.Rows(rank * local_rows, local_rows);
+      if (critic_batch) critic_batch = critic_batch->Rows(rank * local_rows, local_rows);
+    }
     const Losses losses = model->ComputeLosses(batch, state.generator, critic_batch ? &*critic_batch : nullptr);
     const int64_t step = state.step + 1;
-    const double planner_loss = losses.planner.item<double>();
-    const double critic_loss = losses.critic.item<double>();
-    const double invdyn_loss = losses.invdyn.item<double>();
-    CheckFinite(planner_loss, "planner", step);
-    CheckFinite(critic_loss, "critic", step);
-    CheckFinite(invdyn_loss, "inverse-dynamics", step);
+    double planner_loss = losses.planner.item<double>();
+    double critic_loss = losses.critic.item<double>();
+    double invdyn_loss = losses.invdyn.item<double>();
     at::Tensor total = losses.planner + losses.critic + losses.invdyn;  // disjoint parameters
     double ranking_loss = 0.0;
     if (ranking_critic) {
       ranking_loss = losses.ranking_critic.item<double>();
-      CheckFinite(ranking_loss, "ranking critic", step);
       total = total + losses.ranking_critic;
       state.ranking_critic_opt->zero_grad();
     }
@@ -297,6 +356,23 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     state.critic_opt->zero_grad();
     state.invdyn_opt->zero_grad();
     total.backward();
+    if (averager) {
+      // The inverse dynamics' loss is a mean over the rows with a successor: weigh by their count.
+      const double successors = batch.has_next.sum().item<double>();
+      std::vector<double> weights = {1.0, 1.0, successors};
+      if (ranking_critic) weights.push_back(1.0);
+      const std::vector<double> sums = averager->Average(
+          weights, {planner_loss, critic_loss, invdyn_loss * successors, successors, ranking_loss});
+      planner_loss = sums[0] / world;  // the global batch's losses, for the checks and the log
+      critic_loss = sums[1] / world;
+      invdyn_loss = sums[3] > 0 ? sums[2] / sums[3] : 0.0;
+      ranking_loss = sums[4] / world;
+    }
+    // After the all-reduce, so that every rank stops at the same step with the same message.
+    CheckFinite(planner_loss, "planner", step);
+    CheckFinite(critic_loss, "critic", step);
+    CheckFinite(invdyn_loss, "inverse-dynamics", step);
+    if (ranking_critic) CheckFinite(ranking_loss, "ranking critic", step);
     if (to.grad_clip > 0) {
       torch::nn::utils::clip_grad_norm_(model->planner()->parameters(), to.grad_clip);
       torch::nn::utils::clip_grad_norm_(model->critic()->parameters(), to.grad_clip);
@@ -315,7 +391,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     window.invdyn += invdyn_loss;
     window.ranking += ranking_loss;
     ++window.steps;
-    if (step % to.log_every == 0 || step == to.steps) {
+    if (writer && (step % to.log_every == 0 || step == to.steps)) {
       const auto now = std::chrono::steady_clock::now();
       const double seconds = std::chrono::duration<double>(now - window_start).count();
       const double n = static_cast<double>(window.steps);
@@ -330,15 +406,24 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
       window = {};
       window_start = now;
     }
-    progress.Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}{}", summary.planner_loss,
-                                      summary.critic_loss, summary.invdyn_loss,
-                                      ranking_critic ? fmt::format(" rank {:.4f}", summary.ranking_critic_loss)
-                                                     : std::string()));
-    if (step % to.checkpoint_every == 0 || step == to.steps) SaveCheckpoint(run_dir, *model, state);
+    if (progress) {
+      progress->Update(step, fmt::format("plan {:.4f} critic {:.4f} invdyn {:.4f}{}", summary.planner_loss,
+                                        summary.critic_loss, summary.invdyn_loss,
+                                        ranking_critic ? fmt::format(" rank {:.4f}", summary.ranking_critic_loss)
+                                                       : std::string()));
+    }
+    if (step % to.checkpoint_every == 0 || step == to.steps) {
+      if (group != nullptr) group->CheckAgree(fmt::format("the model's weights at step {}", step), WeightsDigest(*model));
+      if (writer) SaveCheckpoint(run_dir, *model, state);
+    }
   }
-  progress.Finish();
+  if (progress) progress->Finish();
   summary.last_step = state.step;
-  summary.seconds = progress.ElapsedSeconds();
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  if (group != nullptr) {
+    summary.comm_seconds = group->comm_seconds();
+    group->Barrier();  // rank 0's last checkpoint is written before any rank reports success
+  }
   return summary;
 }
 

@@ -16,6 +16,7 @@
 #include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/rs_diffuser/options.h"
 #include "rsd/data/offline_dataset.h"
+#include "rsd/distributed/process_group.h"
 
 namespace rsd::agents {
 
@@ -25,10 +26,18 @@ struct TrainSummary {
   double seconds = 0;
   double planner_loss = 0, critic_loss = 0, invdyn_loss = 0;  // means over the last log window
   double ranking_critic_loss = 0;  // the same, for model.ranking_critic (0 when off)
+  double comm_seconds = 0;  // data-parallel: seconds inside collectives (all-reduce and waiting)
 };
 
+// With a process group (rsd train --nproc / --world-size), this process is one rank of a
+// data-parallel job: every rank draws the same global batch of train.batch windows and the same
+// noise, computes the losses of its own train.batch / W rows, and the gradients are averaged
+// (distributed/gradient_averager.h) before every rank takes the same optimizer step — the step one
+// process takes with the whole batch, up to float rounding. Rank 0 alone writes the log and the
+// checkpoints; on resume every rank reads the same checkpoint (one machine, or a shared file system).
 TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffuserOptions& options,
-                             const std::filesystem::path& run_dir, bool resume);
+                             const std::filesystem::path& run_dir, bool resume,
+                             distributed::ProcessGroup* group = nullptr);
 
 // Checks, before anything is written, that `dataset` (read from `source`) can train with `options`:
 // the columns the options read (infos/risky, …), at least one episode as long as a plan window, and,

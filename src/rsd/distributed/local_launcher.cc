@@ -1,0 +1,108 @@
+#include "rsd/distributed/local_launcher.h"
+
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fmt/format.h>
+#include <map>
+#include <thread>
+
+#include "rsd/core/error.h"
+
+namespace rsd::distributed {
+namespace {
+
+std::string DescribeStatus(int status) {
+  if (WIFEXITED(status)) return fmt::format("exited with status {}", WEXITSTATUS(status));
+  if (WIFSIGNALED(status)) return fmt::format("was killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
+  return "ended abnormally";
+}
+
+}  // namespace
+
+int FreeLocalPort() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  RSD_CHECK(fd >= 0, "cannot open a socket to find a free port for the job's rendezvous");
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  address.sin_port = 0;  // the kernel picks
+  socklen_t length = sizeof(address);
+  const bool ok = bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)) == 0 &&
+                  getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length) == 0;
+  close(fd);
+  RSD_CHECK(ok, "cannot find a free port on 127.0.0.1 for the job's rendezvous; pass --master-port");
+  return ntohs(address.sin_port);
+}
+
+void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, double timeout_s) {
+  RSD_CHECK(nproc >= 1, "--nproc must be at least 1, got {}", nproc);
+  const int port = FreeLocalPort();
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::map<pid_t, int> rank_of;
+  const pid_t parent = getpid();
+  for (int rank = 0; rank < nproc; ++rank) {
+    std::vector<std::string> argv = {"rsd"};
+    argv.insert(argv.end(), arguments.begin(), arguments.end());
+    for (const std::string& extra :
+         {std::string("--world-size"), std::to_string(nproc), std::string("--rank"), std::to_string(rank),
+          std::string("--master-addr"), std::string("127.0.0.1"), std::string("--master-port"), std::to_string(port),
+          std::string("--dist-timeout"), fmt::format("{}", timeout_s)}) {
+      argv.push_back(extra);
+    }
+    const pid_t pid = fork();
+    RSD_CHECK(pid >= 0, "cannot start rank {}: fork failed", rank);
+    if (pid == 0) {
+      prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed launcher takes its ranks with it
+      if (getppid() != parent) _exit(1);
+      std::vector<char*> args;
+      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+      args.push_back(nullptr);
+      execv("/proc/self/exe", args.data());
+      std::fprintf(stderr, "rank %d: cannot run /proc/self/exe\n", rank);
+      _exit(127);
+    }
+    rank_of[pid] = rank;
+  }
+
+  // Wait for every rank. After the first failure the others get the job's timeout (their next
+  // collective fails by then) plus a grace period, then they are killed.
+  std::vector<std::string> failures;
+  std::chrono::steady_clock::time_point deadline{};
+  bool failing = false;
+  while (!rank_of.empty()) {
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, failing ? WNOHANG : 0);
+    if (pid > 0) {
+      const int rank = rank_of.at(pid);
+      rank_of.erase(pid);
+      if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
+        failures.push_back(fmt::format("rank {} {}", rank, DescribeStatus(status)));
+        if (!failing) {
+          failing = true;
+          deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(
+                                                             static_cast<int64_t>((timeout_s + 10.0) * 1000.0));
+        }
+      }
+      continue;
+    }
+    if (pid < 0 && errno != EINTR) break;
+    if (failing) {
+      if (std::chrono::steady_clock::now() > deadline) {
+        for (const auto& [p, rank] : rank_of) kill(p, SIGKILL);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  }
+  RSD_CHECK(failures.empty(), "the {}-process job failed: {}; the error each rank printed is above",
+            nproc, fmt::format("{}", fmt::join(failures, "; ")));
+}
+
+}  // namespace rsd::distributed
