@@ -9,7 +9,9 @@
 //   - a resumed two-process run continues bit for bit (same weights file, same log);
 //   - a rank that is killed, or that stalls, ends the other rank with an error naming the cause
 //     within the timeout, never a hang, and the last checkpoint stays readable;
-//   - ranks started with different settings refuse to train, saying what differs.
+//   - ranks started with different settings refuse to train, saying what differs;
+//   - `--seeds` trains seeds side by side in separate processes (`--jobs`), each to the bytes a
+//     sequential run gives, for RS-Diffuser and a baseline.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +21,7 @@
 #include <filesystem>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "cli/rsd_process.h"
 #include "rsd/agents/checkpoint_layout.h"
@@ -32,20 +35,15 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using testing::RunToEnd;
 using testing::SpawnRsd;
 using testing::WaitForRsd;
-
-int RunToEnd(const std::string& arguments, const fs::path& log) { return WaitForRsd(SpawnRsd(arguments, log)); }
 
 class Distributed : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
-    ASSERT_EQ(RunToEnd("collect --env risky-pointmass --out " + (dir_->path() / "pm.h5").string() +
-                           " --set collect.total_steps=400 --set collect.random_steps=200 --set sac.hidden=32"
-                           " --set sac.batch=32",
-                       dir_->path() / "collect.log"),
-              0);
+    ASSERT_EQ(testing::CollectTinyPointMass(dir_->path() / "pm.h5", dir_->path() / "collect.log"), 0);
   }
   static void TearDownTestSuite() { delete dir_; }
 
@@ -237,6 +235,31 @@ TEST_F(Distributed, RanksWithDifferentSettingsRefuseToTrain) {
       << core::ReadFile(d / "uneven.log");
   // Baselines say that they train in one process.
   EXPECT_EQ(RunToEnd(TrainArguments(d / "cql", 20, "--algo cql --nproc 2"), d / "cql.log"), 1);
+}
+
+TEST_F(Distributed, SeedsSideBySideGiveTheSequentialSeedsBitForBit) {
+  const fs::path d = dir_->path();
+  const std::string cql = "train --algo cql --data " + (d / "pm.h5").string() +
+                          " --config " RSD_SOURCE_DIR "/configs/baselines/cql_pointmass_cpu.toml"
+                          " --set train.steps=12 --set train.batch=16 --set train.checkpoint_every=6 --seeds 0,1,2";
+  for (const auto& [name, train, weights] :
+       {std::tuple<std::string, std::string, std::string>{"rsd", TrainArguments(d / "rsd", 12, "--seeds 0,1,2"), "model.pt"},
+        {"cql", cql + " --out " + (d / "cql").string(), "agent.pt"}}) {
+    // The same command twice: one seed after the other, then two at a time.
+    ASSERT_EQ(RunToEnd(train + " --jobs 1", d / "seq.log"), 0) << core::ReadFile(d / "seq.log");
+    fs::rename(d / name, d / (name + "_sequential"));
+    ASSERT_EQ(RunToEnd(train + " --jobs 2", d / "par.log"), 0) << core::ReadFile(d / "par.log");
+    const std::string log = core::ReadFile(d / "par.log");
+    EXPECT_NE(log.find("2 at a time in separate processes"), std::string::npos) << log;
+    for (int seed = 0; seed < 3; ++seed) {
+      const std::string dir = "seed_" + std::to_string(seed);
+      EXPECT_TRUE(core::ReadFile(agents::LatestCheckpoint(d / (name + "_sequential") / dir) / weights) ==
+                  core::ReadFile(agents::LatestCheckpoint(d / name / dir) / weights))
+          << name << " " << dir << ": the side-by-side run's weights differ from the sequential run's";
+      EXPECT_NE(log.find("seed " + std::to_string(seed) + ": steps 0→12"), std::string::npos) << log;
+      EXPECT_TRUE(fs::exists(d / name / "logs" / ("train_seed_" + std::to_string(seed) + ".log")));
+    }
+  }
 }
 
 }  // namespace

@@ -32,8 +32,7 @@ using Clock = std::chrono::steady_clock;
 
 using testing::SpawnRsd;
 using testing::WaitForRsd;
-
-int RunToEnd(const std::string& arguments, const fs::path& log) { return WaitForRsd(SpawnRsd(arguments, log)); }
+using testing::RunToEnd;
 
 // Names under `dir` that a writer left behind (WriteAtomic's ".NAME.tmp-PID-N").
 std::vector<std::string> Temporaries(const fs::path& dir) {
@@ -74,11 +73,7 @@ class KillAndResume : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new testing::TempDir();
-    ASSERT_EQ(RunToEnd("collect --env risky-pointmass --out " + (dir_->path() / "pm.h5").string() +
-                           " --set collect.total_steps=400 --set collect.random_steps=200 --set sac.hidden=32"
-                           " --set sac.batch=32",
-                       dir_->path() / "collect.log"),
-              0);
+    ASSERT_EQ(testing::CollectTinyPointMass(dir_->path() / "pm.h5", dir_->path() / "collect.log"), 0);
   }
   static void TearDownTestSuite() { delete dir_; }
 

@@ -28,4 +28,18 @@ inline int WaitForRsd(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+// Runs `rsd ARGS` to the end; its exit code (as WaitForRsd).
+inline int RunToEnd(const std::string& arguments, const std::filesystem::path& log) {
+  return WaitForRsd(SpawnRsd(arguments, log));
+}
+
+// A small Risky PointMass dataset (400 transitions, SAC of width 32) at `out`, for the tests that
+// train through the binary; the exit code of `rsd collect`.
+inline int CollectTinyPointMass(const std::filesystem::path& out, const std::filesystem::path& log) {
+  return RunToEnd("collect --env risky-pointmass --out " + out.string() +
+                      " --set collect.total_steps=400 --set collect.random_steps=200 --set sac.hidden=32"
+                      " --set sac.batch=32",
+                  log);
+}
+
 }  // namespace rsd::testing

@@ -2,6 +2,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <thread>
 
 #include "rsd/agents/baselines/registry.h"
 #include "rsd/agents/checkpoint_layout.h"
@@ -35,21 +36,50 @@ struct TrainArgs {
   bool resume = false;
   std::string algo;  // "" : the config's train.algo (default rs-diffuser)
   int nproc = 1;     // > 1: start that many local ranks (distributed/local_launcher.h)
+  int jobs = 0;      // seeds trained side by side; 0: as many as the cores allow
+  bool seed_worker = false;  // started by --jobs for one seed: the parent prepared the run directory
   distributed::DistributedOptions dist;  // this process's rank in a data-parallel job
 };
 
-// The command line without --nproc, for the ranks the launcher starts.
-std::vector<std::string> ArgumentsWithoutNproc() {
+// The command line without the given options (each with its value), for the processes a launcher starts.
+std::vector<std::string> ArgumentsWithout(const std::vector<std::string>& options) {
   std::vector<std::string> out;
   const std::vector<std::string>& in = CommandArguments();
   for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] == "--nproc") {
-      ++i;  // and its value
-    } else if (in[i].rfind("--nproc=", 0) != 0) {
-      out.push_back(in[i]);
+    bool dropped = false;
+    for (const std::string& o : options) {
+      if (in[i] == o) {
+        ++i;  // and its value
+        dropped = true;
+      } else if (in[i].rfind(o + "=", 0) == 0) {
+        dropped = true;
+      }
     }
+    if (!dropped) out.push_back(in[i]);
   }
   return out;
+}
+
+// Seeds are independent: with more than one and more than one core, each trains in its own process
+// (at most `jobs` at a time, by default as many as the cores hold at train.threads each), so a
+// 5-seed run keeps both cores of a 2-core machine busy. Every seed's result is the one a
+// sequential run gives, bit for bit. Returns false when the seeds should train here, in order.
+bool TrainSeedsSideBySide(const TrainArgs& args, const std::vector<int64_t>& seeds, int threads) {
+  if (args.seed_worker || args.dist.active() || seeds.size() < 2) return false;
+  const int cores = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+  const int jobs = args.jobs > 0 ? args.jobs : std::max(1, cores / std::max(1, threads));
+  const int used = std::min<int>(jobs, static_cast<int>(seeds.size()));
+  if (used < 2) return false;
+  const fs::path logs = fs::path(args.out) / "logs";
+  spdlog::info("training {} seeds, {} at a time in separate processes (--jobs {}); each one's output: {}/train_seed_S.log",
+               seeds.size(), used, used, logs.string());
+  distributed::RunSeedJobs(ArgumentsWithout({"--seeds", "--jobs"}), seeds, used, logs,
+                           [](const distributed::SeedJob& job) {
+                             std::cout << (job.ok ? job.last_line : fmt::format("seed {} failed: {}", job.seed,
+                                                                                 job.last_line))
+                                       << std::endl;
+                           });
+  return true;
 }
 
 // What the run was trained on: path, size, behaviour statistics and provenance, for the report.
@@ -96,7 +126,8 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
   config.CheckAllUsed();
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.seed)};
   if (!args.seeds.empty()) seeds = agents::ParseSeedList(args.seeds);
-  PrepareRunDir(args, seeds, config, dataset);
+  if (!args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
+  if (TrainSeedsSideBySide(args, seeds, options.threads)) return;
   for (int64_t seed : seeds) {
     options.seed = static_cast<uint64_t>(seed);
     const fs::path dir = agents::SeedDir(args.out, seed);
@@ -114,7 +145,7 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
 void RunTrain(const TrainArgs& args) {
   if (args.nproc > 1) {
     RSD_CHECK(!args.dist.active(), "--nproc starts its ranks itself; leave out --world-size and --rank");
-    distributed::RunLocalWorkers(ArgumentsWithoutNproc(), args.nproc, args.dist.timeout_s);
+    distributed::RunLocalWorkers(ArgumentsWithout({"--nproc"}), args.nproc, args.dist.timeout_s);
     return;
   }
   distributed::CheckDistributedOptions(args.dist);
@@ -156,7 +187,8 @@ void RunTrain(const TrainArgs& args) {
   for (int64_t seed : seeds) {  // every check before the run folder is touched
     agents::CheckTrainingData(dataset, args.data, options, agents::SeedDir(run, seed), args.resume);
   }
-  if (writer) PrepareRunDir(args, seeds, config, dataset);
+  if (writer && !args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
+  if (TrainSeedsSideBySide(args, seeds, options.train.threads)) return;
   std::unique_ptr<distributed::ProcessGroup> group;
   if (args.dist.active()) {
     spdlog::info("rank {} of {}: joining the job at {}:{}", args.dist.rank, args.dist.world_size,
@@ -204,6 +236,11 @@ void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--rank", args->dist.rank, "this process's rank, 0 … world-size − 1 (rank 0 writes the run)");
   cmd->add_option("--master-addr", args->dist.master_addr, "host of rank 0, where the job meets (default 127.0.0.1)");
   cmd->add_option("--master-port", args->dist.master_port, "port rank 0 listens on (default 29500)");
+  cmd->add_option("--jobs", args->jobs,
+                  "seeds trained side by side, each in its own process (default: as many as the cores hold at "
+                  "train.threads each; 1: one after the other here)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--seed-worker", args->seed_worker, "")->group("");  // internal: one seed of --jobs
   cmd->add_option("--dist-timeout", args->dist.timeout_s,
                   "seconds a rank waits for the others (joining, each all-reduce) before it stops with an error "
                   "(default 300)");

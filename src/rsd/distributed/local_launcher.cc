@@ -4,15 +4,18 @@
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
+#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
 #include <fmt/format.h>
+#include <fstream>
 #include <map>
 #include <thread>
 
+#include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
 
 namespace rsd::distributed {
@@ -22,6 +25,45 @@ std::string DescribeStatus(int status) {
   if (WIFEXITED(status)) return fmt::format("exited with status {}", WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return fmt::format("was killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return "ended abnormally";
+}
+
+// Starts this program (/proc/self/exe) with `argv` (argv[0] = its name), dying with its parent;
+// stdout and stderr go to `log` when given, else stay the parent's.
+pid_t SpawnSelf(const std::vector<std::string>& argv, const std::filesystem::path& log, const std::string& what) {
+  std::fflush(stdout);
+  std::fflush(stderr);
+  const pid_t parent = getpid();
+  const pid_t pid = fork();
+  RSD_CHECK(pid >= 0, "cannot start {}: fork failed", what);
+  if (pid == 0) {
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed launcher takes its children with it
+    if (getppid() != parent) _exit(1);
+    if (!log.empty()) {
+      const int fd = open(log.c_str(), O_WRONLY | O_TRUNC | O_CREAT, 0644);
+      if (fd < 0) _exit(127);
+      dup2(fd, 1);
+      dup2(fd, 2);
+      close(fd);
+    }
+    std::vector<char*> args;
+    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+    args.push_back(nullptr);
+    execv("/proc/self/exe", args.data());
+    std::fprintf(stderr, "%s: cannot run /proc/self/exe\n", what.c_str());
+    _exit(127);
+  }
+  return pid;
+}
+
+std::string LastLine(const std::filesystem::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line)) {
+    const size_t cr = line.rfind('\r');  // a progress line's last redraw
+    if (cr != std::string::npos) line = line.substr(cr + 1);
+    if (!line.empty()) last = line;
+  }
+  return last;
 }
 
 }  // namespace
@@ -44,10 +86,7 @@ int FreeLocalPort() {
 void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, double timeout_s) {
   RSD_CHECK(nproc >= 1, "--nproc must be at least 1, got {}", nproc);
   const int port = FreeLocalPort();
-  std::fflush(stdout);
-  std::fflush(stderr);
   std::map<pid_t, int> rank_of;
-  const pid_t parent = getpid();
   for (int rank = 0; rank < nproc; ++rank) {
     std::vector<std::string> argv = {"rsd"};
     argv.insert(argv.end(), arguments.begin(), arguments.end());
@@ -57,19 +96,7 @@ void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, doubl
           std::string("--dist-timeout"), fmt::format("{}", timeout_s)}) {
       argv.push_back(extra);
     }
-    const pid_t pid = fork();
-    RSD_CHECK(pid >= 0, "cannot start rank {}: fork failed", rank);
-    if (pid == 0) {
-      prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed launcher takes its ranks with it
-      if (getppid() != parent) _exit(1);
-      std::vector<char*> args;
-      for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-      args.push_back(nullptr);
-      execv("/proc/self/exe", args.data());
-      std::fprintf(stderr, "rank %d: cannot run /proc/self/exe\n", rank);
-      _exit(127);
-    }
-    rank_of[pid] = rank;
+    rank_of[SpawnSelf(argv, {}, fmt::format("rank {}", rank))] = rank;
   }
 
   // Wait for every rank. After the first failure the others get the job's timeout (their next
@@ -103,6 +130,48 @@ void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, doubl
   }
   RSD_CHECK(failures.empty(), "the {}-process job failed: {}; the error each rank printed is above",
             nproc, fmt::format("{}", fmt::join(failures, "; ")));
+}
+
+void RunSeedJobs(const std::vector<std::string>& arguments, const std::vector<int64_t>& seeds, int jobs,
+                 const std::filesystem::path& log_dir, const std::function<void(const SeedJob&)>& done) {
+  RSD_CHECK(jobs >= 1, "--jobs must be at least 1, got {}", jobs);
+  core::CreateDirectories(log_dir);
+  std::map<pid_t, SeedJob> running;
+  std::vector<std::string> failures;
+  size_t next = 0;
+  while (next < seeds.size() || !running.empty()) {
+    while (next < seeds.size() && static_cast<int>(running.size()) < jobs) {
+      SeedJob job;
+      job.seed = seeds[next++];
+      job.log = log_dir / fmt::format("train_seed_{}.log", job.seed);
+      std::vector<std::string> argv = {"rsd"};
+      argv.insert(argv.end(), arguments.begin(), arguments.end());
+      for (const std::string& extra : {std::string("--seeds"), std::to_string(job.seed), std::string("--jobs"),
+                                       std::string("1"), std::string("--seed-worker")}) {
+        argv.push_back(extra);
+      }
+      running[SpawnSelf(argv, job.log, fmt::format("seed {}", job.seed))] = job;
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    const auto it = running.find(pid);
+    if (it == running.end()) continue;
+    SeedJob job = it->second;
+    running.erase(it);
+    job.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    job.last_line = LastLine(job.log);
+    if (!job.ok) {
+      failures.push_back(fmt::format("seed {} {} ({}; log {})", job.seed, DescribeStatus(status), job.last_line,
+                                     job.log.string()));
+    }
+    done(job);
+  }
+  RSD_CHECK(failures.empty(), "{} of {} seeds failed: {}", failures.size(), seeds.size(),
+            fmt::format("{}", fmt::join(failures, "; ")));
 }
 
 }  // namespace rsd::distributed
