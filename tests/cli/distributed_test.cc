@@ -9,7 +9,8 @@
 //   - a resumed two-process run continues bit for bit (same weights file, same log);
 //   - a rank that is killed, or that stalls, ends the other rank with an error naming the cause
 //     within the timeout, never a hang, and the last checkpoint stays readable;
-//   - ranks started with different settings refuse to train, saying what differs;
+//   - ranks started with different settings refuse to train, saying what differs, and a job that
+//     cannot start ends at once, not after the timeout;
 //   - `--seeds` trains seeds side by side in separate processes (`--jobs`), each to the bytes a
 //     sequential run gives, for RS-Diffuser and a baseline.
 #include <signal.h>
@@ -233,6 +234,16 @@ TEST_F(Distributed, RanksWithDifferentSettingsRefuseToTrain) {
   EXPECT_EQ(RunToEnd(TrainArguments(d / "uneven", 20, "--nproc 3"), d / "uneven.log"), 1);
   EXPECT_NE(core::ReadFile(d / "uneven.log").find("must split evenly"), std::string::npos)
       << core::ReadFile(d / "uneven.log");
+  // A second job into a trained run without --resume: every rank refuses before the rendezvous, so
+  // the launcher ends at once instead of a rank waiting out --dist-timeout for the one that stopped.
+  ASSERT_EQ(RunToEnd(TrainArguments(d / "trained", 2, "--nproc 2"), d / "trained.log"), 0);
+  std::string again = TrainArguments(d / "trained", 2, "--nproc 2 --dist-timeout 120");
+  again.erase(again.find(" --resume"), std::string(" --resume").size());
+  const Clock::time_point start = Clock::now();
+  EXPECT_EQ(RunToEnd(again, d / "again.log"), 1);
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 60.0) << core::ReadFile(d / "again.log");
+  EXPECT_NE(core::ReadFile(d / "again.log").find("already holds a trained model"), std::string::npos)
+      << core::ReadFile(d / "again.log");
   // Baselines say that they train in one process.
   EXPECT_EQ(RunToEnd(TrainArguments(d / "cql", 20, "--algo cql --nproc 2"), d / "cql.log"), 1);
 }

@@ -97,16 +97,22 @@ void WriteDatasetRecord(const fs::path& path, const std::string& source, const d
   core::WriteFileAtomic(path, j.dump(2) + "\n");
 }
 
-// Refuses to overwrite a trained seed unless resuming, and records the run's config, command and data.
-void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
-                   const data::OfflineDataset& dataset) {
-  const fs::path run(args.out);
+// Refuses to overwrite a trained seed unless resuming. Every rank of a data-parallel job checks it,
+// so that all of them stop at once, before the rendezvous.
+void CheckSeedDirsFree(const TrainArgs& args, const std::vector<int64_t>& seeds) {
   for (int64_t seed : seeds) {
-    const fs::path dir = agents::SeedDir(run, seed);
+    const fs::path dir = agents::SeedDir(args.out, seed);
     RSD_CHECK(args.resume || !agents::HasCheckpoint(dir),
               "{} already holds a trained model; pass --resume to continue it or choose another --out",
               dir.string());
   }
+}
+
+// Checks the seed folders and records the run's config, command and data.
+void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
+                   const data::OfflineDataset& dataset) {
+  CheckSeedDirsFree(args, seeds);
+  const fs::path run(args.out);
   core::CreateDirectories(run);
   config.WriteResolved(run / "config.toml");
   eval::RecordCommand(run, CommandLine());
@@ -145,7 +151,9 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
 void RunTrain(const TrainArgs& args) {
   if (args.nproc > 1) {
     RSD_CHECK(!args.dist.active(), "--nproc starts its ranks itself; leave out --world-size and --rank");
-    distributed::RunLocalWorkers(ArgumentsWithout({"--nproc"}), args.nproc, args.dist.timeout_s);
+    // The launcher passes each rank its own rendezvous flags (a free local port, this timeout).
+    distributed::RunLocalWorkers(ArgumentsWithout({"--nproc", "--dist-timeout", "--master-addr", "--master-port"}),
+                                 args.nproc, args.dist.timeout_s);
     return;
   }
   distributed::CheckDistributedOptions(args.dist);
@@ -187,6 +195,7 @@ void RunTrain(const TrainArgs& args) {
   for (int64_t seed : seeds) {  // every check before the run folder is touched
     agents::CheckTrainingData(dataset, args.data, options, agents::SeedDir(run, seed), args.resume);
   }
+  CheckSeedDirsFree(args, seeds);
   if (writer && !args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
   if (TrainSeedsSideBySide(args, seeds, options.train.threads)) return;
   std::unique_ptr<distributed::ProcessGroup> group;

@@ -99,11 +99,14 @@ void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, doubl
     rank_of[SpawnSelf(argv, {}, fmt::format("rank {}", rank))] = rank;
   }
 
-  // Wait for every rank. After the first failure the others get the job's timeout (their next
-  // collective fails by then) plus a grace period, then they are killed.
+  // Wait for every rank. Once one has failed the job cannot finish (every step needs all ranks):
+  // the others get a few seconds to notice and print their own error (a dead peer is seen in well
+  // under a second), then SIGTERM, then SIGKILL. Without this a rank still waiting in the
+  // rendezvous for one that failed before it would sit out the whole --dist-timeout.
+  constexpr auto kGrace = std::chrono::seconds(5);
   std::vector<std::string> failures;
-  std::chrono::steady_clock::time_point deadline{};
-  bool failing = false;
+  std::chrono::steady_clock::time_point first_failure{};
+  bool failing = false, terminated = false;
   while (!rank_of.empty()) {
     int status = 0;
     const pid_t pid = waitpid(-1, &status, failing ? WNOHANG : 0);
@@ -111,19 +114,24 @@ void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, doubl
       const int rank = rank_of.at(pid);
       rank_of.erase(pid);
       if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0)) {
-        failures.push_back(fmt::format("rank {} {}", rank, DescribeStatus(status)));
+        failures.push_back(terminated && WIFSIGNALED(status)
+                               ? fmt::format("rank {} was stopped by the launcher", rank)
+                               : fmt::format("rank {} {}", rank, DescribeStatus(status)));
         if (!failing) {
           failing = true;
-          deadline = std::chrono::steady_clock::now() + std::chrono::milliseconds(
-                                                             static_cast<int64_t>((timeout_s + 10.0) * 1000.0));
+          first_failure = std::chrono::steady_clock::now();
         }
       }
       continue;
     }
     if (pid < 0 && errno != EINTR) break;
     if (failing) {
-      if (std::chrono::steady_clock::now() > deadline) {
+      const auto waited = std::chrono::steady_clock::now() - first_failure;
+      if (waited > 2 * kGrace) {
         for (const auto& [p, rank] : rank_of) kill(p, SIGKILL);
+      } else if (waited > kGrace && !terminated) {
+        for (const auto& [p, rank] : rank_of) kill(p, SIGTERM);
+        terminated = true;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }

@@ -1,8 +1,8 @@
 // RunLocalWorkers: `rsd train --nproc N` — starts N copies of this program on this machine, one per
 // rank, each with the same arguments plus --world-size N --rank r --master-addr 127.0.0.1
-// --master-port P (a free port), and waits for them. When one fails the others stop within the
-// job's timeout (their collectives fail), and after a grace period they are killed; the error names
-// every rank that failed and how.
+// --master-port P (a free port), and waits for them. When one fails, the others get 5 s to report
+// their own error (a dead peer ends their next collective), then are stopped (SIGTERM, then
+// SIGKILL); the error names every rank that failed and how.
 //
 //   RunLocalWorkers({"train", "--data", "pm.h5", "--out", "runs/pm"}, /*nproc=*/2, /*timeout_s=*/300);
 #pragma once
