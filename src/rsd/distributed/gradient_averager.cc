@@ -27,7 +27,8 @@ std::vector<double> GradientAverager::Average(const std::vector<double>& weights
   const auto n_scalars = static_cast<int64_t>(scalars.size());
   // Layout: [w_r · grad of every parameter, group by group | w_r per group | scalars], float32.
   const int64_t total = elements_ + n_groups + n_scalars;
-  at::Tensor flat = torch::empty({total}, torch::kFloat32);
+  if (!flat_.defined() || flat_.numel() != total) flat_ = torch::empty({total}, torch::kFloat32);
+  at::Tensor& flat = flat_;
   float* out = flat.data_ptr<float>();
   int64_t offset = 0;
   for (int64_t g = 0; g < n_groups; ++g) {

@@ -41,6 +41,7 @@ class GradientAverager {
   int64_t bucket_elements_;
   std::vector<std::vector<at::Tensor>> groups_;
   int64_t elements_ = 0;
+  at::Tensor flat_;  // the send/receive buffer, allocated once (Average runs every step)
 };
 
 }  // namespace rsd::distributed

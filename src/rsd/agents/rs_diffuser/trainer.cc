@@ -155,8 +155,9 @@ int64_t DatasetDigest(const data::OfflineDataset& d) {
 
 int64_t WeightsDigest(RsDiffuser& model) {
   uint64_t h = core::kFnvOffsetBasis;
-  const std::vector<std::shared_ptr<torch::nn::Module>> modules = {model.planner().ptr(), model.critic().ptr(),
-                                                                   model.invdyn().module()};
+  std::vector<std::shared_ptr<torch::nn::Module>> modules = {model.planner().ptr(), model.critic().ptr(),
+                                                             model.invdyn().module()};
+  if (model.ranking_critic()) modules.push_back(model.ranking_critic().ptr());
   for (const auto& module : modules) {
     for (const at::Tensor& p : module->parameters()) {
       const at::Tensor c = p.detach().contiguous();
@@ -167,7 +168,7 @@ int64_t WeightsDigest(RsDiffuser& model) {
 }
 
 // Gradients travel in buckets of this size, all in flight together; at rsd's model sizes the
-// whole model is one to a few buckets (the d_model-256 planner's 3.3 M parameters: 4).
+// whole model is one to a few buckets (the bench shape's 5.41 M parameters: 6).
 constexpr double kBucketMiB = 4.0;
 
 void CheckFinite(double value, const char* name, int64_t step) {
