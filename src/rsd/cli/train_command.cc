@@ -119,28 +119,45 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
   WriteDatasetRecord(run / "dataset.json", args.data, dataset);
 }
 
+// The job's process group when this process is one rank of a data-parallel job, else null.
+std::unique_ptr<distributed::ProcessGroup> JoinIfDistributed(const TrainArgs& args) {
+  if (!args.dist.active()) return nullptr;
+  spdlog::info("rank {} of {}: joining the job at {}:{}", args.dist.rank, args.dist.world_size, args.dist.master_addr,
+               args.dist.master_port);
+  return distributed::ProcessGroup::Join(args.dist);
+}
+
+void PrintCommunicationShare(int64_t seed, int world, double comm_seconds, double seconds) {
+  std::cout << fmt::format("seed {}: {} processes; {:.1f}s of {:.1f}s in all-reduce and waiting ({:.1f}%)\n", seed,
+                           world, comm_seconds, seconds, 100.0 * comm_seconds / std::max(seconds, 1e-9));
+}
+
 // CQL, CODAC, …: the shared offline trainer, one agent per seed.
 void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Config& config,
                       const data::OfflineDataset& dataset) {
-  RSD_CHECK(!args.dist.active(),
-            "data-parallel training (--nproc, --world-size) is built for rs-diffuser so far; train {} in one process "
-            "and use --seeds with several processes (or rsd suite run --jobs 2) to keep every core busy",
-            algo);
+  const bool writer = args.dist.rank == 0;
   agents::offline::OfflineTrainOptions options = agents::offline::ReadOfflineTrainOptions(config);
   // Build the agent once so that its options are read (and checked) before any work.
   agents::baselines::MakeBaseline(algo, agents::offline::DatasetAgentSpec(dataset), config, 0);
   config.CheckAllUsed();
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.seed)};
   if (!args.seeds.empty()) seeds = agents::ParseSeedList(args.seeds);
-  if (!args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
+  if (writer && !args.seed_worker) {
+    PrepareRunDir(args, seeds, config, dataset);
+  } else {
+    CheckSeedDirsFree(args, seeds);
+  }
   if (TrainSeedsSideBySide(args, seeds, options.threads)) return;
+  const std::unique_ptr<distributed::ProcessGroup> group = JoinIfDistributed(args);
   for (int64_t seed : seeds) {
     options.seed = static_cast<uint64_t>(seed);
     const fs::path dir = agents::SeedDir(args.out, seed);
     const bool resume_this = args.resume && agents::HasCheckpoint(dir);
     spdlog::info("training {} seed {} → {}{}", algo, seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::offline::OfflineTrainSummary s =
-        agents::offline::TrainOffline(dataset, algo, config, options, dir, resume_this);
+        agents::offline::TrainOffline(dataset, algo, config, options, dir, resume_this, group.get());
+    if (!writer) continue;
+    if (group) PrintCommunicationShare(seed, args.dist.world_size, s.comm_seconds, s.seconds);
     std::string losses;
     for (const auto& [name, value] : s.last_losses) losses += fmt::format("  {} {:.4g}", name, value);
     std::cout << fmt::format("seed {}: steps {}→{} in {:.1f}s{}  → {}\n", seed, s.first_step, s.last_step, s.seconds,
@@ -198,12 +215,7 @@ void RunTrain(const TrainArgs& args) {
   CheckSeedDirsFree(args, seeds);
   if (writer && !args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
   if (TrainSeedsSideBySide(args, seeds, options.train.threads)) return;
-  std::unique_ptr<distributed::ProcessGroup> group;
-  if (args.dist.active()) {
-    spdlog::info("rank {} of {}: joining the job at {}:{}", args.dist.rank, args.dist.world_size,
-                 args.dist.master_addr, args.dist.master_port);
-    group = distributed::ProcessGroup::Join(args.dist);
-  }
+  const std::unique_ptr<distributed::ProcessGroup> group = JoinIfDistributed(args);
 
   for (int64_t seed : seeds) {
     options.train.seed = static_cast<uint64_t>(seed);
@@ -212,11 +224,7 @@ void RunTrain(const TrainArgs& args) {
     spdlog::info("training seed {} → {}{}", seed, dir.string(), resume_this ? " (resuming)" : "");
     const agents::TrainSummary s = agents::TrainRsDiffuser(dataset, options, dir, resume_this, group.get());
     if (!writer) continue;
-    if (group) {
-      std::cout << fmt::format("seed {}: {} processes; {:.1f}s of {:.1f}s in all-reduce and waiting ({:.1f}%)\n", seed,
-                               args.dist.world_size, s.comm_seconds, s.seconds,
-                               100.0 * s.comm_seconds / std::max(s.seconds, 1e-9));
-    }
+    if (group) PrintCommunicationShare(seed, args.dist.world_size, s.comm_seconds, s.seconds);
     std::cout << fmt::format(
         "seed {}: steps {}→{} in {:.1f}s  planner {:.4f}  critic {:.4f}  invdyn {:.4f}{}  → {}\n", seed,
         s.first_step, s.last_step, s.seconds, s.planner_loss, s.critic_loss, s.invdyn_loss,
@@ -239,7 +247,7 @@ void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_flag("--resume", args->resume, "continue from each seed's checkpoints/latest");
   cmd->add_option("--algo", args->algo, "rs-diffuser (default), cql, codac, oraac, owcpg, diffusion-ql or udac (sets train.algo)");
   // Data-parallel training (rs-diffuser): the flags a cluster launcher passes (docs/DISTRIBUTED.md).
-  cmd->add_option("--nproc", args->nproc, "train with N processes on this machine (data-parallel, rs-diffuser)")
+  cmd->add_option("--nproc", args->nproc, "train with N processes on this machine (data-parallel)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--world-size", args->dist.world_size, "processes in a multi-machine job (with --rank)");
   cmd->add_option("--rank", args->dist.rank, "this process's rank, 0 … world-size − 1 (rank 0 writes the run)");

@@ -17,6 +17,8 @@ struct RowSlice {
   int64_t Rows(int64_t local) const { return total == 0 ? local : total; }
   // Where this process's rows start in such a draw.
   int64_t First() const { return total == 0 ? 0 : first; }
+  // The slice of a batch in which every row is repeated n times, rows state-major (n draws per state).
+  RowSlice Repeated(int64_t n) const { return {first * n, total * n}; }
 };
 
 }  // namespace rsd::core

@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/row_draws.h"
 
 namespace rsd::diffusion {
 
@@ -17,10 +18,8 @@ NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at
   const int64_t b = plan.size(0);
   const double t_min = schedule.options().t_min;
   NoisedPlans out;
-  const int64_t drawn = rows.Rows(b), first = rows.First();
-  RSD_CHECK(first + b <= drawn, "row slice [{}, {}) lies outside its global batch of {}", first, first + b, drawn);
-  out.t = (torch::rand({drawn}, generator, torch::kFloat32) * (1.0 - t_min) + t_min).narrow(0, first, b);
-  out.noise = torch::randn({drawn, plan.size(1), plan.size(2)}, generator, torch::kFloat32).narrow(0, first, b);
+  out.t = nn::RandRows({b}, generator, rows) * (1.0 - t_min) + t_min;
+  out.noise = nn::RandnRows({b, plan.size(1), plan.size(2)}, generator, rows);
   out.noise.select(1, 0).zero_();
   const at::Tensor alpha_bar = schedule.AlphaBar(out.t).view({b, 1, 1});
   out.x_t = alpha_bar.sqrt() * plan + (1 - alpha_bar).sqrt() * out.noise;

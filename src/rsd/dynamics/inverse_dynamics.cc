@@ -6,6 +6,7 @@
 
 #include "rsd/core/error.h"
 #include "rsd/nn/mlp.h"
+#include "rsd/nn/row_draws.h"
 #include "rsd/nn/time_embedding.h"
 
 namespace rsd::dynamics {
@@ -67,11 +68,9 @@ class DiffusionInverseDynamics : public InverseDynamics {
   at::Tensor Loss(const at::Tensor& s, const at::Tensor& s_next, const at::Tensor& action,
                   const at::Tensor& mask, at::Generator& generator, const core::RowSlice& rows) override {
     const int64_t b = action.size(0);
-    const int64_t drawn = rows.Rows(b), first = rows.First();
-    const at::Tensor k = torch::randint(1, steps_ + 1, {drawn}, generator, torch::kInt64).narrow(0, first, b);
+    const at::Tensor k = nn::RandintRows(1, steps_ + 1, b, generator, rows);
     const at::Tensor ab = torch::tensor(alpha_bar_, torch::kFloat64).to(torch::kFloat32).index({k}).unsqueeze(1);
-    const at::Tensor noise =
-        torch::randn({drawn, action.size(1)}, generator, torch::kFloat32).narrow(0, first, b);
+    const at::Tensor noise = nn::RandnRows({b, action.size(1)}, generator, rows);
     const at::Tensor a_k = ab.sqrt() * action + (1 - ab).sqrt() * noise;
     const at::Tensor predicted = net_->forward(a_k, torch::cat({s, s_next}, -1), k.to(torch::kFloat32));
     return MaskedMean((predicted - noise).pow(2).mean(-1), mask);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/row_draws.h"
 
 namespace rsd::agents::offline {
 
@@ -47,25 +48,26 @@ at::Tensor ActionDiffusionImpl::Epsilon(const at::Tensor& noisy, const at::Tenso
   return body_->forward(torch::cat({noisy, embedded, obs}, 1));
 }
 
-at::Tensor ActionDiffusionImpl::Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator) {
+at::Tensor ActionDiffusionImpl::Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator,
+                                     const core::RowSlice& rows) {
   const int64_t batch = actions.size(0);
-  const at::Tensor step = torch::randint(0, options_.steps, {batch}, generator, torch::kLong);
-  const at::Tensor noise = torch::randn(actions.sizes(), generator, actions.options());
+  const at::Tensor step = nn::RandintRows(0, options_.steps, batch, generator, rows);
+  const at::Tensor noise = nn::RandnRows(actions.sizes(), generator, rows, actions.options());
   const at::Tensor noisy =
       sqrt_alpha_bar_.index({step}).unsqueeze(1) * actions + sqrt_one_minus_alpha_bar_.index({step}).unsqueeze(1) * noise;
   return (Epsilon(noisy, step, obs) - noise).pow(2).mean();
 }
 
-at::Tensor ActionDiffusionImpl::Sample(const at::Tensor& obs, at::Generator& generator) {
+at::Tensor ActionDiffusionImpl::Sample(const at::Tensor& obs, at::Generator& generator, const core::RowSlice& rows) {
   const int64_t batch = obs.size(0);
-  at::Tensor x = torch::randn({batch, options_.act_dim}, generator, obs.options());
+  at::Tensor x = nn::RandnRows({batch, options_.act_dim}, generator, rows, obs.options());
   for (int64_t t = options_.steps - 1; t >= 0; --t) {
     const at::Tensor step = torch::full({batch}, t, torch::kLong);
     const at::Tensor x0 =
         (sqrt_recip_alpha_bar_[t] * x - sqrt_recip_minus_one_[t] * Epsilon(x, step, obs)).clamp(-1.0, 1.0);
     const at::Tensor mean = posterior_mean_x0_[t] * x0 + posterior_mean_xt_[t] * x;
     if (t > 0) {
-      x = mean + (0.5 * posterior_log_variance_[t]).exp() * torch::randn(x.sizes(), generator, x.options());
+      x = mean + (0.5 * posterior_log_variance_[t]).exp() * nn::RandnRows(x.sizes(), generator, rows, x.options());
     } else {
       x = mean;
     }

@@ -23,6 +23,7 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
+#include "rsd/core/row_slice.h"
 #include "rsd/nn/mlp.h"
 
 namespace rsd::agents::offline {
@@ -39,10 +40,12 @@ struct ActionDiffusionOptions {
 class ActionDiffusionImpl : public torch::nn::Module {
  public:
   explicit ActionDiffusionImpl(const ActionDiffusionOptions& options);
-  // The ε-prediction loss L_bc on a batch of (s, a): a scalar.
-  at::Tensor Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator);
+  // The ε-prediction loss L_bc on a batch of (s, a): a scalar. `rows`, here and in Sample: where
+  // the batch sits in a global batch (the draws cover all of it; nn/row_draws.h).
+  at::Tensor Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator,
+                  const core::RowSlice& rows = {});
   // One action per state through the full reverse chain: [B, D] → [B, A].
-  at::Tensor Sample(const at::Tensor& obs, at::Generator& generator);
+  at::Tensor Sample(const at::Tensor& obs, at::Generator& generator, const core::RowSlice& rows = {});
   // ε_θ(x_t, t, s) for integer steps t [B] in 0..T−1.
   at::Tensor Epsilon(const at::Tensor& noisy, const at::Tensor& step, const at::Tensor& obs);
   const ActionDiffusionOptions& options() const { return options_; }

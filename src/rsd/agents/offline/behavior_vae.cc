@@ -2,6 +2,8 @@
 
 #include <torch/torch.h>
 
+#include "rsd/nn/row_draws.h"
+
 namespace rsd::agents::offline {
 
 BehaviorVaeImpl::BehaviorVaeImpl(const BehaviorVaeOptions& o) : latent_(o.latent > 0 ? o.latent : 2 * o.act_dim) {
@@ -20,13 +22,14 @@ at::Tensor BehaviorVaeImpl::DecodeLatent(const at::Tensor& obs, const at::Tensor
   return torch::tanh(d3_->forward(h));
 }
 
-at::Tensor BehaviorVaeImpl::Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator) {
+at::Tensor BehaviorVaeImpl::Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator,
+                                 const core::RowSlice& rows) {
   at::Tensor h = torch::relu(e1_->forward(torch::cat({obs, actions}, 1)));
   h = torch::relu(e2_->forward(h));
   const at::Tensor mean = mean_->forward(h);
   const at::Tensor log_std = log_std_->forward(h).clamp(-4.0, 15.0);
   const at::Tensor std = log_std.exp();
-  const at::Tensor z = mean + std * at::normal(0.0, 1.0, mean.sizes(), generator);
+  const at::Tensor z = mean + std * nn::RandnRows(mean.sizes(), generator, rows);
   const at::Tensor reconstruction = DecodeLatent(obs, z);
   const at::Tensor mse = (reconstruction - actions).pow(2).mean();
   // KL(N(μ, σ²) ‖ N(0, I)) per latent dimension, averaged (BCQ's form).
@@ -34,9 +37,10 @@ at::Tensor BehaviorVaeImpl::Loss(const at::Tensor& obs, const at::Tensor& action
   return mse + 0.5 * kl;
 }
 
-at::Tensor BehaviorVaeImpl::Decode(const at::Tensor& obs, bool sample, at::Generator& generator) {
+at::Tensor BehaviorVaeImpl::Decode(const at::Tensor& obs, bool sample, at::Generator& generator,
+                                   const core::RowSlice& rows) {
   const std::vector<int64_t> shape = {obs.size(0), latent_};
-  const at::Tensor z = sample ? at::normal(0.0, 1.0, shape, generator).clamp(-0.5, 0.5) : torch::zeros(shape);
+  const at::Tensor z = sample ? nn::RandnRows(shape, generator, rows).clamp(-0.5, 0.5) : torch::zeros(shape);
   return DecodeLatent(obs, z);
 }
 

@@ -17,6 +17,8 @@
 #include <torch/nn/modules/linear.h>
 #include <torch/nn/pimpl.h>
 
+#include "rsd/core/row_slice.h"
+
 namespace rsd::agents::offline {
 
 struct BehaviorVaeOptions {
@@ -29,9 +31,10 @@ class BehaviorVaeImpl : public torch::nn::Module {
  public:
   explicit BehaviorVaeImpl(const BehaviorVaeOptions& options);
   // The training loss on a batch of (s, a), a in [−1, 1].
-  at::Tensor Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator);
+  at::Tensor Loss(const at::Tensor& obs, const at::Tensor& actions, at::Generator& generator,
+                  const core::RowSlice& rows = {});
   // â(s) with z ~ N(0, I) clipped to [−½, ½] (training) or z = 0 (evaluation, `sample` false).
-  at::Tensor Decode(const at::Tensor& obs, bool sample, at::Generator& generator);
+  at::Tensor Decode(const at::Tensor& obs, bool sample, at::Generator& generator, const core::RowSlice& rows = {});
 
  private:
   at::Tensor DecodeLatent(const at::Tensor& obs, const at::Tensor& z);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/row_draws.h"
 
 namespace rsd::agents::offline {
 
@@ -27,7 +28,8 @@ PenaltyDensity MakePenaltyDensity(const AgentSpec& spec, bool entropy_in_env_uni
 }
 
 PenaltyActions DrawPenaltyActions(TanhGaussianActorImpl& actor, const at::Tensor& obs, const at::Tensor& next_obs,
-                                  int64_t n, const PenaltyDensity& density, at::Generator& generator) {
+                                  int64_t n, const PenaltyDensity& density, at::Generator& generator,
+                                  const core::RowSlice& rows) {
   torch::NoGradGuard no_grad;
   PenaltyActions p;
   p.batch = obs.size(0);
@@ -35,9 +37,9 @@ PenaltyActions DrawPenaltyActions(TanhGaussianActorImpl& actor, const at::Tensor
   const int64_t act = actor.act_dim();
   const double width = density.uniform_high - density.uniform_low;
   p.states = obs.repeat_interleave(n, 0);
-  p.uniform = torch::rand({p.batch * n, act}, generator, torch::kFloat32) * width + density.uniform_low;
-  std::tie(p.policy, p.log_pi) = actor.SampleMany(obs, n, generator);
-  std::tie(p.policy_next, p.log_pi_next) = actor.SampleMany(next_obs, n, generator);
+  p.uniform = nn::RandRows({p.batch * n, act}, generator, rows.Repeated(n)) * width + density.uniform_low;
+  std::tie(p.policy, p.log_pi) = actor.SampleMany(obs, n, generator, rows);
+  std::tie(p.policy_next, p.log_pi_next) = actor.SampleMany(next_obs, n, generator, rows);
   p.log_pi = p.log_pi + density.log_density_shift;
   p.log_pi_next = p.log_pi_next + density.log_density_shift;
   p.log_uniform = -static_cast<double>(act) * std::log(width) + density.log_density_shift;
@@ -68,10 +70,11 @@ at::Tensor PenaltyWeight::Term(const at::Tensor& gap) {
   return alpha_prime_.detach() * (weight_ * gap - gap_);
 }
 
-void PenaltyWeight::Step() {
+void PenaltyWeight::Step(BatchPeers* peers) {
   if (gap_ >= 0.0) {
     optimizer_->zero_grad();
     loss_.backward();
+    AverageGradients(peers, *optimizer_);
     optimizer_->step();
   }
   loss_ = torch::zeros({});

@@ -52,8 +52,10 @@ struct PenaltyActions {
   double log_uniform = 0;                   // the uniform actions' log-density
 };
 // Log-densities are in the units `density` names (the same as the agent's entropy).
+// `rows`: where obs sits in a global batch (the draws cover all of it; nn/row_draws.h).
 PenaltyActions DrawPenaltyActions(TanhGaussianActorImpl& actor, const at::Tensor& obs, const at::Tensor& next_obs,
-                                  int64_t n, const PenaltyDensity& density, at::Generator& generator);
+                                  int64_t n, const PenaltyDensity& density, at::Generator& generator,
+                                  const core::RowSlice& rows = {});
 
 // T·log Σ_j exp((value(s, a_j) − log μ(a_j)) / T) over the 3n actions of each state → [B, 1].
 // The values are [B·n, 1], in the order the actions were drawn.
@@ -68,7 +70,8 @@ class PenaltyWeight {
   // The critic-loss term of one critic's gap (α′ detached); accumulates α′'s own loss.
   at::Tensor Term(const at::Tensor& gap);
   // One Adam step on α′ from the terms since the last step (Lagrange form only), then resets.
-  void Step();
+  // `peers`: the gradient is averaged over the processes of a data-parallel run first.
+  void Step(BatchPeers* peers = nullptr);
   // α′ for the log (ω when the weight is fixed).
   double LogValue() const;
   torch::nn::Module& module() { return *module_; }

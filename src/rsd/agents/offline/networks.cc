@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/row_draws.h"
 
 namespace rsd::agents::offline {
 namespace {
@@ -41,9 +42,10 @@ std::pair<at::Tensor, at::Tensor> TanhGaussianActorImpl::MeanLogStd(const at::Te
   return {out[0], log_std};
 }
 
-std::pair<at::Tensor, at::Tensor> TanhGaussianActorImpl::Sample(const at::Tensor& obs, at::Generator& generator) {
+std::pair<at::Tensor, at::Tensor> TanhGaussianActorImpl::Sample(const at::Tensor& obs, at::Generator& generator,
+                                                                const core::RowSlice& rows) {
   const auto [mean, log_std] = MeanLogStd(obs);
-  const at::Tensor noise = torch::randn(mean.sizes(), generator, torch::kFloat32);
+  const at::Tensor noise = nn::RandnRows(mean.sizes(), generator, rows);
   const at::Tensor u = mean + log_std.exp() * noise;
   const at::Tensor a = torch::tanh(u);
   // log N(u; μ, σ) − Σ log(1 − tanh(u)²), the latter as 2(log 2 − u − softplus(−2u)) for stability.
@@ -53,8 +55,9 @@ std::pair<at::Tensor, at::Tensor> TanhGaussianActorImpl::Sample(const at::Tensor
 }
 
 std::pair<at::Tensor, at::Tensor> TanhGaussianActorImpl::SampleMany(const at::Tensor& obs, int64_t n,
-                                                                    at::Generator& generator) {
-  return Sample(obs.repeat_interleave(n, 0), generator);
+                                                                    at::Generator& generator,
+                                                                    const core::RowSlice& rows) {
+  return Sample(obs.repeat_interleave(n, 0), generator, rows.Repeated(n));
 }
 
 at::Tensor TanhGaussianActorImpl::Mode(const at::Tensor& obs) { return torch::tanh(MeanLogStd(obs).first); }

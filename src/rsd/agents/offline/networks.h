@@ -17,6 +17,7 @@
 #include <string>
 #include <utility>
 
+#include "rsd/core/row_slice.h"
 #include "rsd/nn/mlp.h"
 
 namespace rsd::agents::offline {
@@ -37,9 +38,12 @@ class TanhGaussianActorImpl : public torch::nn::Module {
  public:
   explicit TanhGaussianActorImpl(const TanhGaussianOptions& options);
   // a = tanh(u), u ~ N(μ(s), σ(s)²), and log π(a|s) with the tanh change of variables: [B, A], [B, 1].
-  std::pair<at::Tensor, at::Tensor> Sample(const at::Tensor& obs, at::Generator& generator);
+  // `rows`: where obs sits in a global batch (the noise is drawn for all of it; nn/row_draws.h).
+  std::pair<at::Tensor, at::Tensor> Sample(const at::Tensor& obs, at::Generator& generator,
+                                           const core::RowSlice& rows = {});
   // n samples per state, rows ordered state-major: [B·n, A], [B·n, 1].
-  std::pair<at::Tensor, at::Tensor> SampleMany(const at::Tensor& obs, int64_t n, at::Generator& generator);
+  std::pair<at::Tensor, at::Tensor> SampleMany(const at::Tensor& obs, int64_t n, at::Generator& generator,
+                                               const core::RowSlice& rows = {});
   // The deterministic evaluation action tanh(μ(s)).
   at::Tensor Mode(const at::Tensor& obs);
   // log π(a|s) of given unit actions (for behaviour-cloning warm-up), [B, 1].

@@ -31,6 +31,29 @@ struct AgentSpec {
 // Named scalars of one update, in a fixed order (they become train_log.csv's columns).
 using LossLog = std::vector<std::pair<std::string, double>>;
 
+// How an agent's update reaches the other processes of a data-parallel run (data_parallel.h).
+// Each process holds the rows batch.rows of one global batch. To take the step one process takes
+// on the whole batch, an agent
+//   1. draws its per-row random numbers for all rows, keeping its own (nn/row_draws.h), so that
+//      every process's generator stays the one-process generator;
+//   2. averages the gradients between every backward pass and the optimizer step they feed, before
+//      any clipping (OfflineAgent::AverageGradients);
+//   3. averages over processes any statistic of the whole batch that it divides by
+//      (OfflineAgent::MeanOverRanks); means of per-row terms need nothing, the shares being equal.
+// Without peers (one process) all of it reduces to the plain computation, bit for bit.
+class BatchPeers {
+ public:
+  virtual ~BatchPeers() = default;
+  // grad ← the mean over processes of grad, for every parameter the optimizer steps.
+  virtual void AverageGradients(torch::optim::Optimizer& optimizer) = 0;
+  // The element-wise mean over processes.
+  virtual std::vector<double> MeanOverRanks(const std::vector<double>& local) = 0;
+};
+// The no-op without peers; what every optimizer step of an update is preceded by.
+inline void AverageGradients(BatchPeers* peers, torch::optim::Optimizer& optimizer) {
+  if (peers != nullptr) peers->AverageGradients(optimizer);
+}
+
 class OfflineAgent : public Policy {
  public:
   explicit OfflineAgent(const AgentSpec& spec) : spec_(spec) {}
@@ -48,6 +71,8 @@ class OfflineAgent : public Policy {
   virtual bool risk_conditioned() const { return false; }
   virtual void SetRisk(const std::string& spec);
   const AgentSpec& spec() const { return spec_; }
+  // Data-parallel training: the other processes (null: this process holds the whole batch).
+  void SetPeers(BatchPeers* peers) { peers_ = peers; }
 
   // Deterministic evaluation actions in environment units.
   at::Tensor Act(const at::Tensor& observations) override;
@@ -55,9 +80,14 @@ class OfflineAgent : public Policy {
  protected:
   // Unit actions [B, act_dim] in [−1, 1] for raw observations [B, obs_dim].
   virtual at::Tensor ActUnit(const at::Tensor& observations) = 0;
+  BatchPeers* peers() const { return peers_; }
+  void AverageGradients(torch::optim::Optimizer& optimizer) { offline::AverageGradients(peers_, optimizer); }
+  // A scalar statistic of the whole batch from this process's value of it (a mean over its rows).
+  at::Tensor MeanOverRanks(const at::Tensor& scalar);
 
  private:
   AgentSpec spec_;
+  BatchPeers* peers_ = nullptr;
 };
 
 }  // namespace rsd::agents::offline

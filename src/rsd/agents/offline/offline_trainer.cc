@@ -1,14 +1,18 @@
 #include "rsd/agents/offline/offline_trainer.h"
 
+#include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "rsd/agents/baselines/registry.h"
+#include "rsd/agents/offline/data_parallel.h"
+#include "rsd/agents/rank_agreement.h"
 #include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/rs_diffuser/model_file.h"
 #include "rsd/agents/rs_diffuser/trainer.h"
@@ -76,6 +80,13 @@ void SaveCheckpoint(const fs::path& run_dir, const std::string& algo, OfflineAge
   MarkLatestCheckpoint(run_dir, step);
 }
 
+// The weights the ranks of a data-parallel run compare: every module a checkpoint holds.
+int64_t AgentWeightsDigest(OfflineAgent& agent) {
+  std::vector<const torch::nn::Module*> modules;
+  for (const auto& [name, module] : agent.Modules()) modules.push_back(module);
+  return WeightsDigest(modules);
+}
+
 int64_t LoadTrainState(const fs::path& dir, OfflineAgent& agent, core::Rng& sampler_rng, LogWindow& window) {
   int64_t step = 0;
   try {
@@ -140,7 +151,15 @@ OfflineTrainOptions ReadOfflineTrainOptions(core::Config& c) {
 }
 
 OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std::string& algo, core::Config& config,
-                                 const OfflineTrainOptions& to, const fs::path& run_dir, bool resume) {
+                                 const OfflineTrainOptions& to, const fs::path& run_dir, bool resume,
+                                 distributed::ProcessGroup* group) {
+  const int world = group != nullptr ? group->world_size() : 1;
+  const int rank = group != nullptr ? group->rank() : 0;
+  const bool writer = rank == 0;  // the rank that writes the log and the checkpoints
+  RSD_CHECK(to.batch % world == 0,
+            "train.batch ({}) must split evenly between the {} processes; choose a multiple of {}", to.batch, world,
+            world);
+  const int64_t local_rows = to.batch / world;
   nn::ConfigureRuntime(to.threads);
   const AgentSpec spec = DatasetAgentSpec(dataset);
   const TransitionSampler sampler(dataset, spec.act_low, spec.act_high);
@@ -148,19 +167,42 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
   core::Rng sampler_rng(core::DeriveSeed(to.seed, "transition-sampler"));
   LogWindow window;
   int64_t step = 0;
-  core::CreateDirectories(run_dir);
+  if (writer) core::CreateDirectories(run_dir);
   if (resume) step = LoadTrainState(LatestCheckpoint(run_dir), *agent, sampler_rng, window);
+  std::optional<GroupPeers> peers;
+  if (group != nullptr) {
+    group->CheckAgree("the number of processes", world);
+    group->CheckAgree("the training seed", static_cast<int64_t>(to.seed));
+    group->CheckAgree("train.steps", to.steps);
+    group->CheckAgree("train.batch", to.batch);
+    group->CheckAgree("the step training starts from (the checkpoint read)", step);
+    group->CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
+    group->CheckAgree("the agent's weights before the first step", AgentWeightsDigest(*agent));
+    peers.emplace(*group);
+    agent->SetPeers(&*peers);
+    if (writer) spdlog::info("data-parallel: {} processes, {} of the {} transitions each", world, local_rows, to.batch);
+  }
 
   OfflineTrainSummary summary;
   summary.first_step = step;
   const fs::path log_path = run_dir / "train_log.csv";
   std::string header;
-  core::ProgressLine progress(algo, to.steps);
+  std::optional<core::ProgressLine> progress;  // rank 0's terminal only
+  if (writer) progress.emplace(algo, to.steps);
   auto window_start = std::chrono::steady_clock::now();
   while (step < to.steps) {
-    const LossLog losses = agent->Update(sampler.Sample(to.batch, sampler_rng));
+    // Every rank draws the whole batch (the rows one process would train on) and keeps its own.
+    TransitionBatch batch = sampler.Sample(to.batch, sampler_rng);
+    if (world > 1) batch = batch.Rows(rank * local_rows, local_rows);
+    LossLog losses = agent->Update(batch);
+    if (peers) {  // the whole batch's losses, for the checks and the log
+      std::vector<double> values;
+      for (const auto& [name, value] : losses) values.push_back(value);
+      values = peers->MeanOverRanks(values);
+      for (size_t i = 0; i < losses.size(); ++i) losses[i].second = values[i];
+    }
     ++step;
-    if (header.empty()) {
+    if (header.empty() && writer) {
       header = "step";
       for (const auto& [name, value] : losses) header += "," + name;
       header += ",steps_per_s";
@@ -175,7 +217,7 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
       window.sums[i] += losses[i].second;
     }
     ++window.steps;
-    if (step % to.log_every == 0 || step == to.steps) {
+    if (writer && (step % to.log_every == 0 || step == to.steps)) {
       const auto now = std::chrono::steady_clock::now();
       const double seconds = std::chrono::duration<double>(now - window_start).count();
       const double n = static_cast<double>(window.steps);
@@ -192,14 +234,23 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
     }
     std::string line;
     for (size_t i = 0; i < losses.size() && i < 3; ++i) line += fmt::format("{} {:.4g}  ", losses[i].first, losses[i].second);
-    progress.Update(step, line);
+    if (progress) progress->Update(step, line);
     if (step % to.checkpoint_every == 0 || step == to.steps) {
-      SaveCheckpoint(run_dir, algo, *agent, step, sampler_rng, window);
+      if (writer) SaveCheckpoint(run_dir, algo, *agent, step, sampler_rng, window);
+      if (group != nullptr) {
+        group->CheckAgree(fmt::format("the agent's weights at step {}", step), AgentWeightsDigest(*agent));
+      }
     }
   }
-  progress.Finish();
   summary.last_step = step;
-  summary.seconds = progress.ElapsedSeconds();
+  if (progress) {
+    progress->Finish();
+    summary.seconds = progress->ElapsedSeconds();
+  }
+  if (group != nullptr) {
+    summary.comm_seconds = group->comm_seconds();
+    group->Barrier();  // rank 0's last checkpoint is written before any rank reports success
+  }
   return summary;
 }
 
@@ -222,6 +273,11 @@ std::unique_ptr<OfflineAgent> LoadOfflineAgent(const fs::path& checkpoint, core:
   std::unique_ptr<OfflineAgent> agent = baselines::MakeBaseline(algo, spec, config, 0);
   LoadModules(checkpoint / "agent.pt", *agent);
   return agent;
+}
+
+at::Tensor OfflineAgent::MeanOverRanks(const at::Tensor& scalar) {
+  if (peers_ == nullptr) return scalar;
+  return torch::full({}, peers_->MeanOverRanks({scalar.item<double>()})[0], scalar.options());
 }
 
 void OfflineAgent::SetRisk(const std::string& spec) {

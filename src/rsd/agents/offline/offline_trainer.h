@@ -20,6 +20,7 @@
 #include "rsd/agents/offline/offline_agent.h"
 #include "rsd/core/config.h"
 #include "rsd/data/offline_dataset.h"
+#include "rsd/distributed/process_group.h"
 
 namespace rsd::agents::offline {
 
@@ -41,13 +42,21 @@ OfflineTrainOptions ReadOfflineTrainOptions(core::Config& config);
 struct OfflineTrainSummary {
   int64_t first_step = 0, last_step = 0;
   double seconds = 0;
+  double comm_seconds = 0;  // data-parallel: wall seconds in collectives (all-reduce and waiting)
   LossLog last_losses;  // the last log row's averages
 };
 
 // Trains `algo` (see baselines/registry.h) on the dataset; the agent reads its options from
 // `config`. resume continues from run_dir/checkpoints/latest.
+//
+// With a process group (data-parallel training, docs/DISTRIBUTED.md) every rank draws the whole
+// batch of train.batch transitions from the shared seeded stream and updates on its own
+// train.batch / W rows (data_parallel.h: the agents draw their noise for all rows and average each
+// optimizer step's gradients), so W processes take the one-process steps up to float rounding;
+// rank 0 writes the log and the checkpoints, and resume needs no per-rank state.
 OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std::string& algo, core::Config& config,
-                                 const OfflineTrainOptions& options, const std::filesystem::path& run_dir, bool resume);
+                                 const OfflineTrainOptions& options, const std::filesystem::path& run_dir, bool resume,
+                                 distributed::ProcessGroup* group = nullptr);
 
 // The agent a checkpoint directory holds (its agent.json names the algorithm and task).
 std::unique_ptr<OfflineAgent> LoadOfflineAgent(const std::filesystem::path& checkpoint, core::Config& config);

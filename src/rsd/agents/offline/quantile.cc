@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/row_draws.h"
 
 namespace rsd::agents::offline {
 
@@ -29,9 +30,9 @@ at::Tensor QuantileHuberLoss(const at::Tensor& predicted, const at::Tensor& tau,
   return over_i.mean();
 }
 
-Fractions IqnFractions(int64_t batch, int64_t n, at::Generator& generator) {
+Fractions IqnFractions(int64_t batch, int64_t n, at::Generator& generator, const core::RowSlice& rows) {
   RSD_CHECK(n >= 1, "need at least one quantile fraction, got {}", n);
-  const at::Tensor u = torch::rand({batch, n}, generator, torch::kFloat32) + 0.1;
+  const at::Tensor u = nn::RandRows({batch, n}, generator, rows) + 0.1;
   const at::Tensor p = u / u.sum(1, true);
   const at::Tensor cumulative = p.cumsum(1);
   const at::Tensor previous = torch::cat({torch::zeros({batch, 1}), cumulative.slice(1, 0, n - 1)}, 1);

@@ -12,6 +12,8 @@
 
 #include <string>
 
+#include "rsd/core/row_slice.h"
+
 namespace rsd::agents::offline {
 
 // How the loss reduces over the predicted quantiles i: CODAC and O-RAAC average (the default);
@@ -36,7 +38,8 @@ struct Fractions {
 // CODAC's `iqn` fractions (distributional/codac.py get_tau): p_i = (u_i + 0.1) / Σ(u + 0.1),
 // u ~ U(0, 1) per sample; τ_i = Σ_{k≤i} p_k; the quantiles are read at the midpoints
 // τ̂_i = (τ_{i−1} + τ_i) / 2, each with mass p_i.
-Fractions IqnFractions(int64_t batch, int64_t n, at::Generator& generator);
+// `rows`: where the batch sits in a global batch (the draws cover all of it; nn/row_draws.h).
+Fractions IqnFractions(int64_t batch, int64_t n, at::Generator& generator, const core::RowSlice& rows = {});
 // O-RAAC's fractions (ORAAC.py:162-166): N draws of U(0, upper], one vector shared by every sample
 // of the batch: [B, N], unsorted, equal mass. upper = α gives a Monte Carlo CVaR_α sample.
 at::Tensor SharedUniformFractions(int64_t batch, int64_t n, double upper, at::Generator& generator);

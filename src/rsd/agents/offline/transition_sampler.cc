@@ -59,6 +59,20 @@ TransitionBatch TransitionSampler::Gather(const std::vector<int64_t>& indices) c
   return out;
 }
 
+TransitionBatch TransitionBatch::Rows(int64_t first, int64_t count) const {
+  const int64_t b = obs.size(0);
+  RSD_CHECK(first >= 0 && count >= 1 && first + count <= b, "rows [{}, {}) lie outside a batch of {}", first,
+            first + count, b);
+  TransitionBatch out;
+  out.obs = obs.narrow(0, first, count);
+  out.actions = actions.narrow(0, first, count);
+  out.rewards = rewards.narrow(0, first, count);
+  out.next_obs = next_obs.narrow(0, first, count);
+  out.not_done = not_done.narrow(0, first, count);
+  out.rows = {rows.First() + first, rows.Rows(b)};
+  return out;
+}
+
 TransitionBatch TransitionSampler::Sample(int64_t batch, core::Rng& rng) const {
   std::vector<int64_t> indices(static_cast<size_t>(batch));
   for (int64_t& i : indices) i = static_cast<int64_t>(rng.UniformInt(static_cast<uint64_t>(size())));

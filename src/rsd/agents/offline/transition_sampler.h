@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "rsd/core/rng.h"
+#include "rsd/core/row_slice.h"
 #include "rsd/data/offline_dataset.h"
 
 namespace rsd::agents::offline {
@@ -29,6 +30,12 @@ struct TransitionBatch {
   at::Tensor rewards;   // [B, 1]
   at::Tensor next_obs;  // [B, obs_dim]
   at::Tensor not_done;  // [B, 1]: 1 − terminal
+  // Where these rows sit in a global batch (data-parallel training; empty: the batch is whole).
+  // Agents draw their per-row random numbers for the whole batch (nn/row_draws.h).
+  core::RowSlice rows;
+
+  // Rows [first, first + count) of this batch, as a slice of it.
+  TransitionBatch Rows(int64_t first, int64_t count) const;
 };
 
 class TransitionSampler {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 
+#include "rsd/agents/rank_agreement.h"
 #include "rsd/agents/rs_diffuser/model_file.h"
 #include "rsd/core/checksum.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
@@ -142,29 +143,12 @@ data::ReturnScale ResampledReturnScale(const std::vector<double>& rtg, const dat
   return scale;
 }
 
-// Every rank must train the same model on the same data from the same state: digests of the data
-// and of the weights, compared across ranks before the first step (and the weights at every
-// checkpoint, which would catch ranks drifting apart).
-int64_t DatasetDigest(const data::OfflineDataset& d) {
-  uint64_t h = core::Fnv1a64(d.observations.data(), d.observations.size() * sizeof(float));
-  h = core::Fnv1a64(d.actions.data(), d.actions.size() * sizeof(float), h);
-  h = core::Fnv1a64(d.rewards.data(), d.rewards.size() * sizeof(float), h);
-  h = core::Fnv1a64(d.terminals.data(), d.terminals.size(), h);
-  return static_cast<int64_t>(h >> 1);  // non-negative, for the int64 min/max comparison
-}
-
-int64_t WeightsDigest(RsDiffuser& model) {
-  uint64_t h = core::kFnvOffsetBasis;
-  std::vector<std::shared_ptr<torch::nn::Module>> modules = {model.planner().ptr(), model.critic().ptr(),
-                                                             model.invdyn().module()};
-  if (model.ranking_critic()) modules.push_back(model.ranking_critic().ptr());
-  for (const auto& module : modules) {
-    for (const at::Tensor& p : module->parameters()) {
-      const at::Tensor c = p.detach().contiguous();
-      h = core::Fnv1a64(c.data_ptr(), static_cast<size_t>(c.numel()) * c.element_size(), h);
-    }
-  }
-  return static_cast<int64_t>(h >> 1);
+// The weights the ranks compare (rank_agreement.h).
+int64_t ModelWeightsDigest(RsDiffuser& model) {
+  std::vector<const torch::nn::Module*> modules = {model.planner().get(), model.critic().get(),
+                                                   model.invdyn().module().get()};
+  if (model.ranking_critic()) modules.push_back(model.ranking_critic().get());
+  return WeightsDigest(modules);
 }
 
 // Gradients travel in buckets of this size, all in flight together; at rsd's model sizes the
@@ -310,7 +294,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     group->CheckAgree("train.batch", to.batch);
     group->CheckAgree("the step training starts from (the checkpoint read)", state.step);
     group->CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
-    group->CheckAgree("the model's weights before the first step", WeightsDigest(*model));
+    group->CheckAgree("the model's weights before the first step", ModelWeightsDigest(*model));
     averager.emplace(*group, kBucketMiB);
     averager->AddGroup(model->planner()->parameters());
     averager->AddGroup(model->critic()->parameters());
@@ -414,7 +398,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
                                                        : std::string()));
     }
     if (step % to.checkpoint_every == 0 || step == to.steps) {
-      if (group != nullptr) group->CheckAgree(fmt::format("the model's weights at step {}", step), WeightsDigest(*model));
+      if (group != nullptr) group->CheckAgree(fmt::format("the model's weights at step {}", step), ModelWeightsDigest(*model));
       if (writer) SaveCheckpoint(run_dir, *model, state);
     }
   }

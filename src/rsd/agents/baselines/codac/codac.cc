@@ -55,22 +55,23 @@ class Codac : public offline::OfflineAgent {
     const int64_t batch = b.obs.size(0);
     const at::Tensor alpha = log_alpha_.exp().detach();
     // Distributional TD target y [B, N'] with the fractions' masses p' as weights.
-    const Fractions next = Draw(batch);
+    const Fractions next = Draw(batch, b.rows);
     at::Tensor target;
     {
       torch::NoGradGuard no_grad;
       offline::TanhGaussianActor& policy = o_.target_policy ? actor_target_ : actor_;
-      const auto [a_next, log_pi_next] = policy->Sample(b.next_obs, generator_);
+      const auto [a_next, log_pi_next] = policy->Sample(b.next_obs, generator_, b.rows);
       const at::Tensor z_next = torch::min(z_target_[0]->forward(b.next_obs, a_next, next.tau),
                                            z_target_[1]->forward(b.next_obs, a_next, next.tau));
       // log π in the agent's entropy units (density_.log_density_shift: conservative_penalty.h).
       const at::Tensor entropy_term = alpha * (log_pi_next + density_.log_density_shift);
       target = b.rewards + o_.gamma * b.not_done * (z_next - entropy_term);  // [B, N']
     }
-    const Fractions f = Draw(batch);
+    const Fractions f = Draw(batch, b.rows);
     // One random quantile index per batch for the penalty (codac.py:238).
     const int64_t m = torch::randint(0, o_.quantiles, {1}, generator_, torch::kInt64).item<int64_t>();
-    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_, generator_);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_,
+                                                                     generator_, b.rows);
     const at::Tensor f_rep = f.tau.repeat_interleave(o_.n_actions, 0);  // [B·n, N]
     at::Tensor td = torch::zeros({}), gaps[2];
     for (int k = 0; k < 2; ++k) {
@@ -85,24 +86,27 @@ class Codac : public offline::OfflineAgent {
     for (const at::Tensor& gap : gaps) critic_loss = critic_loss + penalty_weight_.Term(gap);
     critic_opt_->zero_grad();
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     critic_opt_->step();
-    penalty_weight_.Step();
+    penalty_weight_.Step(peers());
 
     // Actor on the updated critics, with fresh fractions (codac.py:293-315, version 2).
-    const Fractions fa = Draw(batch);
+    const Fractions fa = Draw(batch, b.rows);
     const at::Tensor w = offline::DistortionWeights(fa.tau, risk_kind_, risk_alpha_, o_.risk_weight_clamp) * fa.weight;
-    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_);
+    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_, b.rows);
     const at::Tensor log_pi = log_pi_unit + density_.log_density_shift;
     const at::Tensor q1 = (w * z_[0]->forward(b.obs, a_new, fa.tau)).sum(1, true);
     const at::Tensor q2 = (w * z_[1]->forward(b.obs, a_new, fa.tau)).sum(1, true);
     const at::Tensor actor_loss = (alpha * log_pi - torch::min(q1, q2)).mean();
     actor_opt_->zero_grad();
     actor_loss.backward();
+    AverageGradients(*actor_opt_);
     actor_opt_->step();
     if (o_.auto_alpha) {
       const at::Tensor alpha_loss = -(log_alpha_ * (log_pi.detach() + o_.target_entropy)).mean();
       alpha_opt_->zero_grad();
       alpha_loss.backward();
+      AverageGradients(*alpha_opt_);
       alpha_opt_->step();
     }
     for (int k = 0; k < 2; ++k) offline::PolyakUpdate(*z_target_[k], *z_[k], o_.tau);
@@ -130,9 +134,9 @@ class Codac : public offline::OfflineAgent {
   at::Tensor ActUnit(const at::Tensor& obs) override { return actor_->Mode(obs); }
 
  private:
-  Fractions Draw(int64_t batch) {
+  Fractions Draw(int64_t batch, const core::RowSlice& rows) {
     return o_.critic == "qr" ? offline::MidpointFractions(batch, o_.quantiles)
-                             : offline::IqnFractions(batch, o_.quantiles, generator_);
+                             : offline::IqnFractions(batch, o_.quantiles, generator_, rows);
   }
   // Z_k(s, a; τ̂_m) [B·n, 1] for each row's own fraction m: the IQN critic reads one fraction, the
   // QR head predicts all N at once and we keep column m.

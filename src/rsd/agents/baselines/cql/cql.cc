@@ -54,7 +54,7 @@ class Cql : public offline::OfflineAgent {
     const at::Tensor alpha = log_alpha_.exp().detach();
     // Actor and temperature, from the critics before this step's update (CORL's order).
     // log π in the agent's entropy units (density_.log_density_shift: conservative_penalty.h).
-    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_);
+    const auto [a_new, log_pi_unit] = actor_->Sample(b.obs, generator_, b.rows);
     const at::Tensor log_pi = log_pi_unit + density_.log_density_shift;
     at::Tensor actor_loss;
     if (steps_ < o_.bc_steps) {
@@ -69,13 +69,14 @@ class Cql : public offline::OfflineAgent {
     at::Tensor target;
     {
       torch::NoGradGuard no_grad;
-      const auto [a_next, log_pi_next] = actor_->Sample(b.next_obs, generator_);
+      const auto [a_next, log_pi_next] = actor_->Sample(b.next_obs, generator_, b.rows);
       at::Tensor q_next = torch::min(q_target_[0]->forward(b.next_obs, a_next), q_target_[1]->forward(b.next_obs, a_next));
       if (o_.backup_entropy) q_next = q_next - alpha * (log_pi_next + density_.log_density_shift);
       target = b.rewards + o_.gamma * b.not_done * q_next;  // [B, 1]
     }
     // Conservative penalty: n actions of each kind per state, evaluated at s, importance-weighted.
-    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_, generator_);
+    const offline::PenaltyActions p = offline::DrawPenaltyActions(*actor_, b.obs, b.next_obs, o_.n_actions, density_,
+                                                                     generator_, b.rows);
     at::Tensor td = torch::zeros({});
     at::Tensor gaps[2], q_data[2];
     for (int k = 0; k < 2; ++k) {
@@ -92,15 +93,18 @@ class Cql : public offline::OfflineAgent {
     if (o_.auto_alpha) {
       alpha_opt_->zero_grad();
       alpha_loss.backward();
+      AverageGradients(*alpha_opt_);
       alpha_opt_->step();
     }
     actor_opt_->zero_grad();
     actor_loss.backward();
+    AverageGradients(*actor_opt_);
     actor_opt_->step();
     critic_opt_->zero_grad();  // drops what the actor loss left on the critics
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     critic_opt_->step();
-    penalty_weight_.Step();
+    penalty_weight_.Step(peers());
     for (int k = 0; k < 2; ++k) offline::PolyakUpdate(*q_target_[k], *q_[k], o_.tau);
     ++steps_;
     return {{"critic_td", td.item<double>()},

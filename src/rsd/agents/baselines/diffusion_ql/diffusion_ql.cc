@@ -44,7 +44,7 @@ class DiffusionQl : public offline::OfflineAgent {
     at::Tensor target;
     {
       torch::NoGradGuard no_grad;
-      const at::Tensor a_next = ema_->Sample(b.next_obs, generator_);
+      const at::Tensor a_next = ema_->Sample(b.next_obs, generator_, b.rows);
       const at::Tensor q_next = torch::min(q_target_[0]->forward(b.next_obs, a_next), q_target_[1]->forward(b.next_obs, a_next));
       target = b.rewards + o_.gamma * b.not_done * q_next;
     }
@@ -52,21 +52,25 @@ class DiffusionQl : public offline::OfflineAgent {
                                    torch::mse_loss(q_[1]->forward(b.obs, b.actions), target);
     critic_opt_->zero_grad();
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     const double critic_norm = ClipGradients(*critic_opt_);
     critic_opt_->step();
 
-    const at::Tensor bc_loss = actor_->Loss(b.obs, b.actions, generator_);
+    const at::Tensor bc_loss = actor_->Loss(b.obs, b.actions, generator_, b.rows);
     at::Tensor q_loss = torch::zeros({});
     if (o_.eta > 0) {  // η = 0 is pure behaviour cloning: the chain with gradients would be wasted
-      const at::Tensor a_new = actor_->Sample(b.obs, generator_);  // gradients through all T steps
+      const at::Tensor a_new = actor_->Sample(b.obs, generator_, b.rows);  // gradients through all T steps
       const at::Tensor q1 = q_[0]->forward(b.obs, a_new), q2 = q_[1]->forward(b.obs, a_new);
-      // One critic in the numerator, the other's mean |Q| (detached) as the scale (l.150-153).
+      // One critic in the numerator, the other's mean |Q| over the whole batch (detached) as the
+      // scale (l.150-153).
       const bool first = at::rand({1}, generator_).item<double>() > 0.5;
-      q_loss = first ? -q1.mean() / q2.abs().mean().detach() : -q2.mean() / q1.abs().mean().detach();
+      q_loss = first ? -q1.mean() / MeanOverRanks(q2.abs().mean().detach())
+                     : -q2.mean() / MeanOverRanks(q1.abs().mean().detach());
     }
     const at::Tensor actor_loss = bc_loss + o_.eta * q_loss;
     actor_opt_->zero_grad();
     actor_loss.backward();
+    AverageGradients(*actor_opt_);
     const double actor_norm = ClipGradients(*actor_opt_);
     actor_opt_->step();
 

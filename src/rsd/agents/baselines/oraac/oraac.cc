@@ -84,11 +84,12 @@ class Oraac : public offline::OfflineAgent {
 
     double vae_loss = 0.0;
     if (!(o_.vae_early_stop && vae_stop_->stopped())) {
-      const at::Tensor loss = vae_->Loss(b.obs, b.actions, generator_);
+      const at::Tensor loss = vae_->Loss(b.obs, b.actions, generator_, b.rows);
       vae_opt_->zero_grad();
       loss.backward();
+      AverageGradients(*vae_opt_);
       vae_opt_->step();
-      vae_loss = loss.item<double>();
+      vae_loss = MeanOverRanks(loss.detach()).item<double>();  // the early stop reads the whole batch's loss
       if (o_.vae_early_stop) vae_stop_->Record(step, vae_loss);
     }
 
@@ -96,7 +97,7 @@ class Oraac : public offline::OfflineAgent {
     at::Tensor target;
     {
       torch::NoGradGuard no_grad;
-      const at::Tensor prior_next = vae_->Decode(b.next_obs, /*sample=*/true, generator_);
+      const at::Tensor prior_next = vae_->Decode(b.next_obs, /*sample=*/true, generator_, b.rows);
       const at::Tensor a_next = actor_target_->forward(b.next_obs, prior_next);
       const at::Tensor tau_next = offline::SharedUniformFractions(batch, o_.quantiles, 1.0, generator_);
       target = b.rewards + o_.gamma * b.not_done * critic_target_->forward(b.next_obs, a_next, tau_next);  // [B, N]
@@ -106,15 +107,17 @@ class Oraac : public offline::OfflineAgent {
     const at::Tensor critic_loss = offline::QuantileHuberLoss(z, tau, target, at::Tensor(), 1.0);
     critic_opt_->zero_grad();
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     critic_opt_->step();
 
     if (step % o_.policy_every == 0) {
       // Monte Carlo CVaR_α of the critic at the actor's action: K fractions in U(0, α).
-      const at::Tensor prior = vae_->Decode(b.obs, /*sample=*/true, generator_).detach();
+      const at::Tensor prior = vae_->Decode(b.obs, /*sample=*/true, generator_, b.rows).detach();
       const at::Tensor tau_actor = offline::SharedUniformFractions(batch, o_.actor_quantiles, risk_alpha_, generator_);
       const at::Tensor actor_loss = -critic_->forward(b.obs, actor_->forward(b.obs, prior), tau_actor).mean();
       actor_opt_->zero_grad();
       actor_loss.backward();
+      AverageGradients(*actor_opt_);
       actor_opt_->step();
       last_actor_loss_.fill_(actor_loss.item<double>());
       offline::PolyakUpdate(*critic_target_, *critic_, o_.tau);

@@ -6,6 +6,7 @@
 #include "rsd/agents/offline/networks.h"
 #include "rsd/core/error.h"
 #include "rsd/nn/mlp.h"
+#include "rsd/nn/row_draws.h"
 #include "rsd/risk/risk_measure.h"
 
 namespace rsd::agents::baselines {
@@ -65,7 +66,7 @@ class Owcpg : public offline::OfflineAgent {
   LossLog Update(const TransitionBatch& b) override {
     const int64_t batch = b.obs.size(0);
     // One risk level per transition, U(α_min, 1].
-    const at::Tensor alpha = 1.0 - (1.0 - o_.alpha_min) * at::rand({batch, 1}, generator_);
+    const at::Tensor alpha = 1.0 - (1.0 - o_.alpha_min) * nn::RandRows({batch, 1}, generator_, b.rows);
     at::Tensor q_target, var_target;
     {
       torch::NoGradGuard no_grad;
@@ -84,6 +85,7 @@ class Owcpg : public offline::OfflineAgent {
     const at::Tensor critic_loss = mean_loss + var_loss;
     critic_opt_->zero_grad();
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     if (o_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(critic_->parameters(), o_.grad_clip);
     critic_opt_->step();
 
@@ -95,6 +97,7 @@ class Owcpg : public offline::OfflineAgent {
     if (o_.bc_weight > 0) actor_loss = actor_loss + o_.bc_weight * (a - b.actions).pow(2).sum(1).mean();
     actor_opt_->zero_grad();
     actor_loss.backward();
+    AverageGradients(*actor_opt_);
     if (o_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(actor_->parameters(), o_.grad_clip);
     actor_opt_->step();
     offline::PolyakUpdate(*critic_target_, *critic_, o_.tau);

@@ -49,15 +49,16 @@ class Udac : public offline::OfflineAgent {
     updates_.fill_(step);
     const int64_t batch = b.obs.size(0);
 
-    const at::Tensor bc_loss = behavior_->Loss(b.obs, b.actions, generator_);
+    const at::Tensor bc_loss = behavior_->Loss(b.obs, b.actions, generator_, b.rows);
     behavior_opt_->zero_grad();
     bc_loss.backward();
+    AverageGradients(*behavior_opt_);
     behavior_opt_->step();
 
     at::Tensor target;
     {
       torch::NoGradGuard no_grad;
-      const at::Tensor a_next = actor_target_->forward(b.next_obs, behavior_->Sample(b.next_obs, generator_));
+      const at::Tensor a_next = actor_target_->forward(b.next_obs, behavior_->Sample(b.next_obs, generator_, b.rows));
       const at::Tensor tau_next = offline::SharedUniformFractions(batch, o_.quantiles, 1.0, generator_);
       target = b.rewards + o_.gamma * b.not_done * critic_target_->forward(b.next_obs, a_next, tau_next);  // [B, N]
     }
@@ -66,18 +67,20 @@ class Udac : public offline::OfflineAgent {
         offline::QuantileHuberLoss(critic_->forward(b.obs, b.actions, tau), tau, target, at::Tensor(), 1.0);
     critic_opt_->zero_grad();
     critic_loss.backward();
+    AverageGradients(*critic_opt_);
     critic_opt_->step();
 
     if (step % o_.policy_every == 0) {
       at::Tensor prior;
       {
         torch::NoGradGuard no_grad;
-        prior = behavior_->Sample(b.obs, generator_);
+        prior = behavior_->Sample(b.obs, generator_, b.rows);
       }
       const at::Tensor tau_actor = offline::SharedUniformFractions(batch, o_.actor_quantiles, risk_alpha_, generator_);
       const at::Tensor actor_loss = -critic_->forward(b.obs, actor_->forward(b.obs, prior), tau_actor).mean();
       actor_opt_->zero_grad();
       actor_loss.backward();
+      AverageGradients(*actor_opt_);
       actor_opt_->step();
       last_actor_loss_.fill_(actor_loss.item<double>());
       offline::PolyakUpdate(*critic_target_, *critic_, o_.tau);
