@@ -61,6 +61,9 @@ rsd_add_binary_test(rsd_kill_resume_test KillAndResume 300 cli/kill_resume_test.
 # Data-parallel training (issue #23): ranks on loopback against one process, resume, failures.
 rsd_add_binary_test(rsd_distributed_test Distributed 250 cli/distributed_test.cc)
 target_link_libraries(rsd_distributed_test PRIVATE rsd::distributed rsd::agents)
+# The same for every baseline: two ranks follow one process, and resume bit for bit.
+rsd_add_binary_test(rsd_distributed_baselines_test DistributedBaselines 250 cli/distributed_baselines_test.cc)
+target_link_libraries(rsd_distributed_baselines_test PRIVATE rsd::baselines)
 
 # The offline baselines and their shared toolkit.
 rsd_add_test_binary(rsd_baselines_tests fast baselines/quantile_test.cc baselines/conservative_penalty_test.cc

@@ -95,11 +95,15 @@ TEST(Baselines, CqlKeepsOutOfDataActionsBelowTheData) {
 // optimizer behaviour and every log row (the partial log window travels in the checkpoint).
 TEST(Baselines, DeterministicAndResumeIsBitExact) {
   const data::OfflineDataset d = RiskyBandit(2, 500);
-  for (const std::string algo : {"cql", "codac", "oraac", "owcpg", "diffusion-ql", "udac"}) {
-    SCOPED_TRACE(algo);
+  // The last case resumes inside CQL's behaviour-cloning warm-up (steps 1–6, resumed at 4).
+  for (const auto& [algo, extra] : std::vector<std::pair<std::string, std::string>>{
+           {"cql", ""}, {"codac", ""}, {"oraac", ""}, {"owcpg", ""}, {"diffusion-ql", ""}, {"udac", ""},
+           {"cql", "cql.bc_steps=6"}}) {
+    SCOPED_TRACE(algo + " " + extra);
     testing::TempDir dir;
     core::Config c = BanditConfig(algo, 10);
     c.Override({"train.log_every=3", "train.checkpoint_every=4"});
+    if (!extra.empty()) c.Override(extra);
     const OfflineTrainOptions o = ReadOfflineTrainOptions(c);
     TrainOffline(d, algo, c, o, dir / "a", false);
     TrainOffline(d, algo, c, o, dir / "b", false);

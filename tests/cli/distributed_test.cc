@@ -244,8 +244,6 @@ TEST_F(Distributed, RanksWithDifferentSettingsRefuseToTrain) {
   EXPECT_LT(std::chrono::duration<double>(Clock::now() - start).count(), 60.0) << core::ReadFile(d / "again.log");
   EXPECT_NE(core::ReadFile(d / "again.log").find("already holds a trained model"), std::string::npos)
       << core::ReadFile(d / "again.log");
-  // Baselines say that they train in one process.
-  EXPECT_EQ(RunToEnd(TrainArguments(d / "cql", 20, "--algo cql --nproc 2"), d / "cql.log"), 1);
 }
 
 TEST_F(Distributed, SeedsSideBySideGiveTheSequentialSeedsBitForBit) {

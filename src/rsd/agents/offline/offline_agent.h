@@ -63,6 +63,9 @@ class OfflineAgent : public Policy {
   virtual std::vector<std::pair<std::string, torch::nn::Module*>> Modules() = 0;
   virtual std::vector<std::pair<std::string, torch::optim::Optimizer*>> Optimizers() = 0;
   virtual at::Generator& generator() = 0;
+  // After a checkpoint is loaded: the number of updates taken so far, for an agent whose schedule
+  // depends on it but keeps no count in its modules (CQL's behaviour-cloning warm-up).
+  virtual void SetCompletedUpdates(int64_t /*updates*/) {}
   // The risk measure the agent acts for (e.g. "cvar:0.1", "mean"); fixed at training time for
   // every baseline except those conditioned on a risk level.
   virtual std::string risk() const = 0;

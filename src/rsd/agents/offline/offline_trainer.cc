@@ -168,7 +168,10 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
   LogWindow window;
   int64_t step = 0;
   if (writer) core::CreateDirectories(run_dir);
-  if (resume) step = LoadTrainState(LatestCheckpoint(run_dir), *agent, sampler_rng, window);
+  if (resume) {
+    step = LoadTrainState(LatestCheckpoint(run_dir), *agent, sampler_rng, window);
+    agent->SetCompletedUpdates(step);
+  }
   std::optional<GroupPeers> peers;
   if (group != nullptr) {
     group->CheckAgree("the number of processes", world);

@@ -125,6 +125,7 @@ class Cql : public offline::OfflineAgent {
             {"alpha_prime", &penalty_weight_.optimizer()}};
   }
   at::Generator& generator() override { return generator_; }
+  void SetCompletedUpdates(int64_t updates) override { steps_ = updates; }  // the warm-up resumes where it was
   std::string risk() const override { return "mean"; }
 
   // The greedy critic value of unit actions (tests: Q outside the data's support).
