@@ -12,11 +12,10 @@
 //     fails here;
 //   - a two-process run stopped between checkpoints and resumed ends with the bytes of the
 //     uninterrupted two-process run.
-#include <cmath>
 #include <filesystem>
-#include <sstream>
 
 #include "cli/rsd_process.h"
+#include "cli/run_comparison.h"
 #include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/offline/offline_trainer.h"
 #include "rsd/agents/run_dir.h"
@@ -27,6 +26,7 @@ namespace rsd {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::RmsDifference;
 using testing::RunToEnd;
 
 struct Case {
@@ -35,26 +35,17 @@ struct Case {
   const char* extra;   // settings that switch on the paths the preset leaves off
 };
 
-class DistributedBaselines : public ::testing::TestWithParam<Case> {
+class DistributedBaselines : public testing::TinyPointMassSuite<::testing::TestWithParam<Case>> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::TempDir();
-    ASSERT_EQ(testing::CollectTinyPointMass(dir_->path() / "pm.h5", dir_->path() / "collect.log"), 0);
-  }
-  static void TearDownTestSuite() { delete dir_; }
 
   static std::string TrainArguments(const fs::path& out, int steps, const std::string& extra = "") {
     const Case& c = GetParam();
-    return std::string("train --algo ") + c.algo + " --data " + (dir_->path() / "pm.h5").string() +
+    return std::string("train --algo ") + c.algo + " --data " + (data_dir() / "pm.h5").string() +
            " --config " RSD_SOURCE_DIR "/configs/baselines/" + c.preset + "_pointmass_cpu.toml --out " + out.string() +
            " --resume --set train.steps=" + std::to_string(steps) +
            " --set train.batch=16 --set train.checkpoint_every=20 --set train.log_every=5 " + c.extra + " " + extra;
   }
-
-  static testing::TempDir* dir_;
 };
-
-testing::TempDir* DistributedBaselines::dir_ = nullptr;
 
 // Every parameter of every module the agent's checkpoint holds (targets and EMA copies included).
 std::vector<float> AgentWeights(const fs::path& run, int seed) {
@@ -70,31 +61,8 @@ std::vector<float> AgentWeights(const fs::path& run, int seed) {
   return out;
 }
 
-double RmsDifference(const std::vector<float>& a, const std::vector<float>& b) {
-  EXPECT_EQ(a.size(), b.size());
-  double sum = 0;
-  const size_t n = std::min(a.size(), b.size());
-  for (size_t i = 0; i < n; ++i) sum += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
-  return std::sqrt(sum / static_cast<double>(std::max<size_t>(n, 1)));
-}
-
-// train_log.csv's loss columns row by row (the step and the closing steps_per_s column left out).
-std::vector<std::vector<double>> Losses(const fs::path& log) {
-  std::istringstream in(core::ReadFile(log));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream cells(line);
-    for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
-    if (row.size() >= 2) rows.emplace_back(row.begin() + 1, row.end() - 1);
-  }
-  return rows;
-}
-
 TEST_P(DistributedBaselines, TwoProcessesFollowTheOneProcessRunAndResumeBitForBit) {
-  const fs::path d = dir_->path() / GetParam().preset;
+  const fs::path d = data_dir() / GetParam().preset;
   constexpr int kSteps = 40;
   ASSERT_EQ(RunToEnd(TrainArguments(d / "one", kSteps), d.string() + "_one.log"), 0)
       << core::ReadFile(d.string() + "_one.log");
@@ -119,15 +87,7 @@ TEST_P(DistributedBaselines, TwoProcessesFollowTheOneProcessRunAndResumeBitForBi
             << "; − θ(another seed): " << seeds << "\n";
   EXPECT_GT(seeds, 0.01) << "another seed trains to nearly the same weights: the comparison could not fail";
   EXPECT_LT(split, 1e-3 * seeds) << "two processes did not take the one-process steps";
-  const auto one = Losses(d / "one/seed_0/train_log.csv"), two = Losses(d / "two/seed_0/train_log.csv");
-  ASSERT_EQ(one.size(), static_cast<size_t>(kSteps / 5));
-  ASSERT_EQ(one.size(), two.size());
-  for (size_t r = 0; r < one.size(); ++r) {
-    ASSERT_EQ(one[r].size(), two[r].size());
-    for (size_t c = 0; c < one[r].size(); ++c) {
-      EXPECT_NEAR(one[r][c], two[r][c], 1e-3 * std::fabs(one[r][c]) + 1e-6) << "log row " << r << " column " << c;
-    }
-  }
+  testing::ExpectSameLosses(d / "one/seed_0/train_log.csv", d / "two/seed_0/train_log.csv", kSteps / 5, 1e-3);
   EXPECT_EQ(agents::CheckpointSteps(d / "two/seed_0"), agents::CheckpointSteps(d / "one/seed_0"));
 
   // Stopped between checkpoints (25 of 40 steps: the last checkpoint is step 20), then resumed.

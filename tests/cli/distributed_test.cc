@@ -25,6 +25,7 @@
 #include <tuple>
 
 #include "cli/rsd_process.h"
+#include "cli/run_comparison.h"
 #include "rsd/agents/checkpoint_layout.h"
 #include "rsd/agents/rs_diffuser/model_file.h"
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
@@ -36,23 +37,19 @@ namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
+using testing::RmsDifference;
 using testing::RunToEnd;
 using testing::SpawnRsd;
 using testing::WaitForRsd;
 
-class Distributed : public ::testing::Test {
+class Distributed : public testing::TinyPointMassSuite<::testing::Test> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new testing::TempDir();
-    ASSERT_EQ(testing::CollectTinyPointMass(dir_->path() / "pm.h5", dir_->path() / "collect.log"), 0);
-  }
-  static void TearDownTestSuite() { delete dir_; }
 
   // A small model that still takes every random path a split batch must reproduce: the diffusion
   // inverse dynamics (masked by has_next), redrawn penalties, the emphasised critic batch with its
   // risky-frame head, and the ranking critic.
   static std::string TrainArguments(const fs::path& out, int steps, const std::string& extra = "") {
-    return "train --data " + (dir_->path() / "pm.h5").string() + " --config " RSD_SOURCE_DIR
+    return "train --data " + (data_dir() / "pm.h5").string() + " --config " RSD_SOURCE_DIR
            "/configs/pointmass_cpu.toml --out " + out.string() + " --resume --set train.steps=" +
            std::to_string(steps) +
            " --set train.batch=16 --set model.horizon=8 --set model.planner_d_model=32 --set model.critic_d_model=32"
@@ -60,11 +57,7 @@ class Distributed : public ::testing::Test {
            " --set train.resample_penalties=true --set train.critic_risky_fraction=0.3"
            " --set model.critic_risky_head=0.5 --set train.checkpoint_every=10 --set train.log_every=5 " + extra;
   }
-
-  static testing::TempDir* dir_;
 };
-
-testing::TempDir* Distributed::dir_ = nullptr;
 
 // Every parameter of the planner, critic, inverse dynamics and ranking critic, flattened in order.
 std::vector<float> Weights(const fs::path& seed_dir) {
@@ -82,35 +75,8 @@ std::vector<float> Weights(const fs::path& seed_dir) {
   return out;
 }
 
-// Root mean square of a − b over all weights.
-double RmsDifference(const std::vector<float>& a, const std::vector<float>& b) {
-  EXPECT_EQ(a.size(), b.size());
-  double sum = 0;
-  const size_t n = std::min(a.size(), b.size());
-  for (size_t i = 0; i < n; ++i) sum += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
-  return std::sqrt(sum / static_cast<double>(std::max<size_t>(n, 1)));
-}
-
-// train_log.csv's loss columns, row by row (the step and the timing column left out).
-std::vector<std::vector<double>> Losses(const fs::path& log) {
-  std::istringstream in(core::ReadFile(log));
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::vector<double>> rows;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream cells(line);
-    int column = 0;
-    for (std::string cell; std::getline(cells, cell, ','); ++column) {
-      if (column != 0 && column != 4) row.push_back(std::stod(cell));  // step, steps_per_s
-    }
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 TEST_F(Distributed, TwoProcessesFollowTheOneProcessRun) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   constexpr int kSteps = 100;
   ASSERT_EQ(RunToEnd(TrainArguments(d / "one", kSteps), d / "one.log"), 0) << core::ReadFile(d / "one.log");
   ASSERT_EQ(RunToEnd(TrainArguments(d / "two", kSteps, "--nproc 2"), d / "two.log"), 0) << core::ReadFile(d / "two.log");
@@ -134,21 +100,14 @@ TEST_F(Distributed, TwoProcessesFollowTheOneProcessRun) {
   EXPECT_GT(seeds, 0.01) << "another seed trains to nearly the same weights: the comparison could not fail";
   EXPECT_LT(split, 1e-3 * seeds) << "two processes did not take the one-process steps";
 
-  const auto one = Losses(d / "one/seed_0/train_log.csv"), two = Losses(d / "two/seed_0/train_log.csv");
-  ASSERT_EQ(one.size(), two.size());
-  ASSERT_EQ(one.size(), static_cast<size_t>(kSteps / 5));
-  for (size_t r = 0; r < one.size(); ++r) {
-    for (size_t c = 0; c < one[r].size(); ++c) {
-      EXPECT_NEAR(one[r][c], two[r][c], 1e-3 * std::fabs(one[r][c]) + 1e-6) << "log row " << r << " column " << c;
-    }
-  }
+  testing::ExpectSameLosses(d / "one/seed_0/train_log.csv", d / "two/seed_0/train_log.csv", kSteps / 5, 1e-3);
   // Rank 0 alone wrote the run; the other rank left nothing behind.
   EXPECT_EQ(agents::CheckpointSteps(d / "two/seed_0"), agents::CheckpointSteps(d / "one/seed_0"));
   EXPECT_NE(core::ReadFile(d / "two.log").find("2 processes"), std::string::npos) << core::ReadFile(d / "two.log");
 }
 
 TEST_F(Distributed, ResumedTwoProcessRunContinuesBitForBit) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   ASSERT_EQ(RunToEnd(TrainArguments(d / "straight", 40, "--nproc 2"), d / "straight.log"), 0)
       << core::ReadFile(d / "straight.log");
   ASSERT_EQ(RunToEnd(TrainArguments(d / "resumed", 25, "--nproc 2"), d / "resumed.log"), 0);  // stops between checkpoints
@@ -181,7 +140,7 @@ bool WaitForCheckpoint(const fs::path& seed_dir) {
 }
 
 TEST_F(Distributed, AKilledRankEndsTheOtherWithAnError) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   const std::string train = TrainArguments(d / "killed", 100000);
   const auto [rank0, rank1] = StartRanks(train, train, d / "k0.log", d / "k1.log", 30);
   ASSERT_TRUE(WaitForCheckpoint(d / "killed/seed_0")) << core::ReadFile(d / "k0.log");
@@ -203,7 +162,7 @@ TEST_F(Distributed, AKilledRankEndsTheOtherWithAnError) {
 }
 
 TEST_F(Distributed, AStalledRankEndsTheOtherWithinTheTimeout) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   const std::string train = TrainArguments(d / "stalled", 100000);
   constexpr double kTimeout = 3.0;
   const auto [rank0, rank1] = StartRanks(train, train, d / "s0.log", d / "s1.log", kTimeout);
@@ -221,7 +180,7 @@ TEST_F(Distributed, AStalledRankEndsTheOtherWithinTheTimeout) {
 }
 
 TEST_F(Distributed, RanksWithDifferentSettingsRefuseToTrain) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   const auto [rank0, rank1] = StartRanks(TrainArguments(d / "differ", 20), TrainArguments(d / "differ", 20, "--set train.seed=1"),
                                          d / "d0.log", d / "d1.log", 30);
   EXPECT_EQ(WaitForRsd(rank0), 1);
@@ -247,7 +206,7 @@ TEST_F(Distributed, RanksWithDifferentSettingsRefuseToTrain) {
 }
 
 TEST_F(Distributed, SeedsSideBySideGiveTheSequentialSeedsBitForBit) {
-  const fs::path d = dir_->path();
+  const fs::path d = data_dir();
   const std::string cql = "train --algo cql --data " + (d / "pm.h5").string() +
                           " --config " RSD_SOURCE_DIR "/configs/baselines/cql_pointmass_cpu.toml"
                           " --set train.steps=12 --set train.batch=16 --set train.checkpoint_every=6 --seeds 0,1,2";

@@ -5,8 +5,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <string>
+
+#include "test_util.h"
 
 namespace rsd::testing {
 
@@ -41,5 +45,23 @@ inline int CollectTinyPointMass(const std::filesystem::path& out, const std::fil
                       " --set sac.batch=32",
                   log);
 }
+
+// A fixture base whose whole suite shares one tiny PointMass dataset (data_dir() / "pm.h5").
+template <class Base = ::testing::Test>
+class TinyPointMassSuite : public Base {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir();
+    ASSERT_EQ(CollectTinyPointMass(dir_->path() / "pm.h5", dir_->path() / "collect.log"), 0);
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::filesystem::path data_dir() { return dir_->path(); }
+
+ private:
+  static inline TempDir* dir_ = nullptr;
+};
 
 }  // namespace rsd::testing

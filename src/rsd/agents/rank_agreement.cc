@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include "rsd/core/checksum.h"
+#include "rsd/core/error.h"
 
 namespace rsd::agents {
 
@@ -23,6 +24,23 @@ int64_t WeightsDigest(const std::vector<const torch::nn::Module*>& modules) {
     }
   }
   return static_cast<int64_t>(h >> 1);
+}
+
+int64_t RowsPerRank(int64_t batch, const distributed::ProcessGroup* group) {
+  const int world = group != nullptr ? group->world_size() : 1;
+  RSD_CHECK(batch % world == 0, "train.batch ({}) must split evenly between the {} processes; choose a multiple of {}",
+            batch, world, world);
+  return batch / world;
+}
+
+void CheckRanksAgree(distributed::ProcessGroup& group, const JobFacts& f) {
+  group.CheckAgree("the number of processes", group.world_size());
+  group.CheckAgree("the training seed", f.seed);
+  group.CheckAgree("train.steps", f.steps);
+  group.CheckAgree("train.batch", f.batch);
+  group.CheckAgree("the step training starts from (the checkpoint read)", f.start_step);
+  group.CheckAgree("the training data (a digest of its arrays)", f.data_digest);
+  group.CheckAgree("the weights before the first step", f.weights_digest);
 }
 
 }  // namespace rsd::agents

@@ -1,9 +1,10 @@
-// Digests that the ranks of a data-parallel job compare (ProcessGroup::CheckAgree) before the first
-// step — every rank must train the same model on the same data from the same state — and, for the
-// weights, at every checkpoint, which catches ranks drifting apart.
+// What the ranks of a data-parallel job must share, checked before the first step (every rank must
+// train the same model on the same data from the same state; ProcessGroup::CheckAgree), and the
+// weights' digest they compare again at every checkpoint, which catches ranks drifting apart.
+// Both trainers (RS-Diffuser's and the baselines') use them.
 //
-//   group.CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
-//   group.CheckAgree("the weights before the first step", WeightsDigest({&actor, &critic}));
+//   const int64_t rows = RowsPerRank(batch, group);          // B / W, or an error
+//   CheckRanksAgree(*group, {seed, steps, batch, step, DatasetDigest(d), WeightsDigest({&actor, &critic})});
 #pragma once
 
 #include <torch/nn/module.h>
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "rsd/data/offline_dataset.h"
+#include "rsd/distributed/process_group.h"
 
 namespace rsd::agents {
 
@@ -19,5 +21,17 @@ namespace rsd::agents {
 int64_t DatasetDigest(const data::OfflineDataset& dataset);
 // FNV-1a over every parameter of the modules, in order; non-negative.
 int64_t WeightsDigest(const std::vector<const torch::nn::Module*>& modules);
+
+// This rank's share of a global batch (the whole batch without a group); an error unless the batch
+// splits evenly.
+int64_t RowsPerRank(int64_t batch, const distributed::ProcessGroup* group);
+
+struct JobFacts {
+  int64_t seed = 0, steps = 0, batch = 0;
+  int64_t start_step = 0;  // the step training starts from (the checkpoint read)
+  int64_t data_digest = 0, weights_digest = 0;
+};
+// Fails on every rank, naming what differs, unless all ranks pass the same facts.
+void CheckRanksAgree(distributed::ProcessGroup& group, const JobFacts& facts);
 
 }  // namespace rsd::agents

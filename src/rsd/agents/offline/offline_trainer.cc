@@ -156,10 +156,7 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
   const int world = group != nullptr ? group->world_size() : 1;
   const int rank = group != nullptr ? group->rank() : 0;
   const bool writer = rank == 0;  // the rank that writes the log and the checkpoints
-  RSD_CHECK(to.batch % world == 0,
-            "train.batch ({}) must split evenly between the {} processes; choose a multiple of {}", to.batch, world,
-            world);
-  const int64_t local_rows = to.batch / world;
+  const int64_t local_rows = RowsPerRank(to.batch, group);
   nn::ConfigureRuntime(to.threads);
   const AgentSpec spec = DatasetAgentSpec(dataset);
   const TransitionSampler sampler(dataset, spec.act_low, spec.act_high);
@@ -174,13 +171,8 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
   }
   std::optional<GroupPeers> peers;
   if (group != nullptr) {
-    group->CheckAgree("the number of processes", world);
-    group->CheckAgree("the training seed", static_cast<int64_t>(to.seed));
-    group->CheckAgree("train.steps", to.steps);
-    group->CheckAgree("train.batch", to.batch);
-    group->CheckAgree("the step training starts from (the checkpoint read)", step);
-    group->CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
-    group->CheckAgree("the agent's weights before the first step", AgentWeightsDigest(*agent));
+    CheckRanksAgree(*group, {static_cast<int64_t>(to.seed), to.steps, to.batch, step, DatasetDigest(dataset),
+                             AgentWeightsDigest(*agent)});
     peers.emplace(*group);
     agent->SetPeers(&*peers);
     if (writer) spdlog::info("data-parallel: {} processes, {} of the {} transitions each", world, local_rows, to.batch);
@@ -241,7 +233,7 @@ OfflineTrainSummary TrainOffline(const data::OfflineDataset& dataset, const std:
     if (step % to.checkpoint_every == 0 || step == to.steps) {
       if (writer) SaveCheckpoint(run_dir, algo, *agent, step, sampler_rng, window);
       if (group != nullptr) {
-        group->CheckAgree(fmt::format("the agent's weights at step {}", step), AgentWeightsDigest(*agent));
+        group->CheckAgree(fmt::format("the weights at step {}", step), AgentWeightsDigest(*agent));
       }
     }
   }

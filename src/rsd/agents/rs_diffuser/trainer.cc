@@ -225,10 +225,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   const int world = group != nullptr ? group->world_size() : 1;
   const int rank = group != nullptr ? group->rank() : 0;
   const bool writer = rank == 0;  // the rank that writes the log and the checkpoints
-  RSD_CHECK(to.batch % world == 0,
-            "train.batch ({}) must split evenly between the {} processes; choose a multiple of {}", to.batch, world,
-            world);
-  const int64_t local_rows = to.batch / world;
+  const int64_t local_rows = RowsPerRank(to.batch, group);
   nn::ConfigureRuntime(to.threads);
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
   std::optional<data::PenaltyResampler> resampler;
@@ -288,13 +285,8 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   if (resume) LoadTrainState(resume_dir, state);
   std::optional<distributed::GradientAverager> averager;
   if (group != nullptr) {
-    group->CheckAgree("the number of processes", world);
-    group->CheckAgree("the training seed", static_cast<int64_t>(to.seed));
-    group->CheckAgree("train.steps", to.steps);
-    group->CheckAgree("train.batch", to.batch);
-    group->CheckAgree("the step training starts from (the checkpoint read)", state.step);
-    group->CheckAgree("the training data (a digest of its arrays)", DatasetDigest(dataset));
-    group->CheckAgree("the model's weights before the first step", ModelWeightsDigest(*model));
+    CheckRanksAgree(*group, {static_cast<int64_t>(to.seed), to.steps, to.batch, state.step, DatasetDigest(dataset),
+                             ModelWeightsDigest(*model)});
     averager.emplace(*group, kBucketMiB);
     averager->AddGroup(model->planner()->parameters());
     averager->AddGroup(model->critic()->parameters());
@@ -398,7 +390,7 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
                                                        : std::string()));
     }
     if (step % to.checkpoint_every == 0 || step == to.steps) {
-      if (group != nullptr) group->CheckAgree(fmt::format("the model's weights at step {}", step), ModelWeightsDigest(*model));
+      if (group != nullptr) group->CheckAgree(fmt::format("the weights at step {}", step), ModelWeightsDigest(*model));
       if (writer) SaveCheckpoint(run_dir, *model, state);
     }
   }
