@@ -2,9 +2,7 @@
 
 #include <netinet/in.h>
 #include <signal.h>
-#include <sys/prctl.h>
 #include <sys/socket.h>
-#include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +14,7 @@
 #include <thread>
 
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/child_process.h"
 #include "rsd/core/error.h"
 
 namespace rsd::distributed {
@@ -25,45 +24,6 @@ std::string DescribeStatus(int status) {
   if (WIFEXITED(status)) return fmt::format("exited with status {}", WEXITSTATUS(status));
   if (WIFSIGNALED(status)) return fmt::format("was killed by signal {} ({})", WTERMSIG(status), strsignal(WTERMSIG(status)));
   return "ended abnormally";
-}
-
-// Starts this program (/proc/self/exe) with `argv` (argv[0] = its name), dying with its parent;
-// stdout and stderr go to `log` when given, else stay the parent's.
-pid_t SpawnSelf(const std::vector<std::string>& argv, const std::filesystem::path& log, const std::string& what) {
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  RSD_CHECK(pid >= 0, "cannot start {}: fork failed", what);
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);  // a killed launcher takes its children with it
-    if (getppid() != parent) _exit(1);
-    if (!log.empty()) {
-      const int fd = open(log.c_str(), O_WRONLY | O_TRUNC | O_CREAT, 0644);
-      if (fd < 0) _exit(127);
-      dup2(fd, 1);
-      dup2(fd, 2);
-      close(fd);
-    }
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv("/proc/self/exe", args.data());
-    std::fprintf(stderr, "%s: cannot run /proc/self/exe\n", what.c_str());
-    _exit(127);
-  }
-  return pid;
-}
-
-std::string LastLine(const std::filesystem::path& log) {
-  std::ifstream in(log);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    const size_t cr = line.rfind('\r');  // a progress line's last redraw
-    if (cr != std::string::npos) line = line.substr(cr + 1);
-    if (!line.empty()) last = line;
-  }
-  return last;
 }
 
 }  // namespace
@@ -96,7 +56,7 @@ void RunLocalWorkers(const std::vector<std::string>& arguments, int nproc, doubl
           std::string("--dist-timeout"), fmt::format("{}", timeout_s)}) {
       argv.push_back(extra);
     }
-    rank_of[SpawnSelf(argv, {}, fmt::format("rank {}", rank))] = rank;
+    rank_of[core::SpawnChild("/proc/self/exe", argv, {}, fmt::format("rank {}", rank))] = rank;
   }
 
   // Wait for every rank. Once one has failed the job cannot finish (every step needs all ranks):
@@ -158,7 +118,7 @@ void RunSeedJobs(const std::vector<std::string>& arguments, const std::vector<in
                                        std::string("1"), std::string("--seed-worker")}) {
         argv.push_back(extra);
       }
-      running[SpawnSelf(argv, job.log, fmt::format("seed {}", job.seed))] = job;
+      running[core::SpawnChild("/proc/self/exe", argv, {job.log}, fmt::format("seed {}", job.seed))] = job;
     }
     int status = 0;
     const pid_t pid = waitpid(-1, &status, 0);
@@ -171,7 +131,7 @@ void RunSeedJobs(const std::vector<std::string>& arguments, const std::vector<in
     SeedJob job = it->second;
     running.erase(it);
     job.ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    job.last_line = LastLine(job.log);
+    job.last_line = core::LastLogLine(job.log);
     if (!job.ok) {
       failures.push_back(fmt::format("seed {} {} ({}; log {})", job.seed, DescribeStatus(status), job.last_line,
                                      job.log.string()));

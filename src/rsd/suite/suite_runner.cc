@@ -3,7 +3,6 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
-#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,6 +20,7 @@
 
 #include "rsd/agents/checkpoint_layout.h"
 #include "rsd/core/atomic_file.h"
+#include "rsd/core/child_process.h"
 #include "rsd/core/error.h"
 
 namespace fs = std::filesystem;
@@ -83,40 +83,8 @@ pid_t Spawn(const std::vector<std::string>& argv, const fs::path& log) {
     std::ofstream header(log, std::ios::app);
     header << "$ " << Quoted(argv) << "\n";
   }
-  const pid_t parent = getpid();
-  const pid_t pid = fork();
-  RSD_CHECK(pid >= 0, "cannot start a process for {}: fork failed", argv.front());
-  if (pid == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(1);  // the runner died before prctl took effect
-    signal(SIGINT, SIG_DFL);
-    signal(SIGTERM, SIG_DFL);
-    const int fd = open(log.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
-    if (fd < 0) _exit(127);
-    dup2(fd, 1);
-    dup2(fd, 2);
-    close(fd);
-    // One thread per job: the runner's parallelism is across jobs (set for BLAS and OpenMP too).
-    setenv("OMP_NUM_THREADS", "1", 1);
-    setenv("OPENBLAS_NUM_THREADS", "1", 1);
-    std::vector<char*> args;
-    for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-    args.push_back(nullptr);
-    execv(args.front(), args.data());
-    std::fprintf(stderr, "cannot run %s\n", args.front());
-    _exit(127);
-  }
-  return pid;
-}
-
-// The last non-empty line of a log, for a failure message.
-std::string LastLine(const fs::path& log) {
-  std::ifstream in(log);
-  std::string line, last;
-  while (std::getline(in, line)) {
-    if (!line.empty()) last = line;
-  }
-  return last;
+  // One thread per job: the runner's parallelism is across jobs (set for BLAS and OpenMP too).
+  return core::SpawnChild(argv.front(), argv, {log, /*append=*/true, /*single_thread=*/true}, argv.front());
 }
 
 std::string Duration(double seconds) {
@@ -368,7 +336,7 @@ class Runner {
       const std::string how = WIFSIGNALED(status) ? fmt::format("killed by signal {}", WTERMSIG(status))
                                                   : fmt::format("exit {}", WEXITSTATUS(status));
       std::cout << fmt::format("failed: {} {} ({}): {}\n  log: {}\n", StageName(job.stage), what, how,
-                               LastLine(job.log), job.log.string());
+                               core::LastLogLine(job.log), job.log.string());
       if (g_stop_signal != 0) return;  // stopped by the user: resumable, not a failure
       if (job.stage == Stage::kCollect) {
         failed_datasets_[job.index] = job.log;
