@@ -149,9 +149,15 @@ class BadInputs : public ::testing::TestWithParam<BadInputCase> {
 
     // Checkpoints: cut in half, replaced by another file, and a model.json from something else.
     const fs::path checkpoint = fs::path("seed_0") / "checkpoints" / "00000003";
-    for (const char* copy : {"run_truncated", "run_foreign", "run_bad_json", "run_damaged_state"}) {
+    for (const char* copy : {"run_truncated", "run_foreign", "run_bad_json", "run_damaged_state", "run_unfinished"}) {
       fs::copy(d / "run", d / copy, fs::copy_options::recursive);
     }
+    // A run whose seed stopped at step 3 of the 6 its config asks for (killed, or still training).
+    std::string unfinished = core::ReadFile(d / "run_unfinished" / "config.toml");
+    const size_t train_steps = unfinished.find("\nsteps = 3\n", unfinished.find("[train]"));
+    ASSERT_NE(train_steps, std::string::npos) << unfinished;
+    unfinished.replace(train_steps, std::string("\nsteps = 3\n").size(), "\nsteps = 6\n");
+    core::WriteFileAtomic(d / "run_unfinished" / "config.toml", unfinished);
     const std::string weights = core::ReadFile(d / "run" / checkpoint / "model.pt");
     core::WriteFileAtomic(d / "run_truncated" / checkpoint / "model.pt", weights.substr(0, weights.size() / 2));
     fs::copy_file(d / "pm.h5", d / "run_foreign" / checkpoint / "model.pt", fs::copy_options::overwrite_existing);

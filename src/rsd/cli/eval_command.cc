@@ -64,11 +64,20 @@ struct SeedCheckpoints {
   std::vector<fs::path> dirs;
   std::vector<int64_t> steps;
 };
-SeedCheckpoints CheckpointsToEvaluate(const fs::path& run, const std::vector<int64_t>& seeds, const EvalArgs& args) {
+// Without --checkpoint every seed must have reached the run's train.steps: the protocol reports
+// final checkpoints, and a seed still training (or stopped) would silently enter the table with a
+// shorter budget than the others.
+SeedCheckpoints CheckpointsToEvaluate(const fs::path& run, const std::vector<int64_t>& seeds, const EvalArgs& args,
+                                      int64_t train_steps) {
   SeedCheckpoints c;
   for (int64_t seed : seeds) {
     c.dirs.push_back(agents::SeedCheckpoint(run, seed, args.checkpoint));
     c.steps.push_back(agents::CheckpointStep(c.dirs.back()));
+    RSD_CHECK(args.checkpoint != 0 || c.steps.back() >= train_steps,
+              "{}: seed {} is trained to step {} of the run's {} (train.steps in {}): it is still training or was "
+              "stopped. Finish it with `rsd train … --out {} --seeds {} --resume`, or evaluate an earlier checkpoint "
+              "of every seed with --checkpoint STEP",
+              run.string(), seed, c.steps.back(), train_steps, (run / "config.toml").string(), run.string(), seed);
   }
   return c;
 }
@@ -164,7 +173,7 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
             "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
             "{} has none", algo);
   std::vector<std::unique_ptr<agents::offline::OfflineAgent>> agents;
-  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args);
+  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args, run_config.GetInt("train.steps", 0));
   for (const fs::path& dir : checkpoints.dirs) agents.push_back(agents::offline::LoadOfflineAgent(dir, run_config));
   // A risk-conditioned agent (OWCPG) acts for every level asked; the others for their own only.
   std::vector<std::string> risks = {agents.front()->risk()};
@@ -241,7 +250,7 @@ void RunEval(const EvalArgs& args) {
     risks.push_back("none");  // unguided sampling, for reference
   }
   std::vector<agents::RsDiffuser> models;
-  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args);
+  const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args, run_config.GetInt("train.steps", 0));
   for (const fs::path& dir : checkpoints.dirs) models.push_back(agents::RsDiffuser::LoadWeights(dir));
   agents::ModelOptions ranking_options = models.front().options();
   if (!args.rank_with.empty()) {
