@@ -63,8 +63,16 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   }
   core::WriteFileAtomic(dir / "short.csv", "plan,frame,s0,s1,s2,s3\n0,0,0.8,0.8,0.1,0.1\n");
   EXPECT_NE(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/short.csv"), 0);
+  std::filesystem::copy(dir / "run", dir / "run_one_by_one", std::filesystem::copy_options::recursive);
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:0.1,upper:0.1 --episodes 3"
-                " --steps 2 --execute 2 --candidates 2"), 0);
+                " --steps 2 --execute 2 --candidates 2 --jobs 3"), 0);
+  // The (risk, seed) evaluations side by side on three threads give the episodes of one after the
+  // other, row for row.
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run_one_by_one --env risky-pointmass --risk cvar:0.1,upper:0.1"
+                " --episodes 3 --steps 2 --execute 2 --candidates 2 --jobs 1"), 0);
+  for (const char* f : {"cvar_0.1_episodes.csv", "upper_0.1_episodes.csv", "none_episodes.csv"}) {
+    EXPECT_EQ(core::ReadFile(dir / "run/eval" / f), core::ReadFile(dir / "run_one_by_one/eval" / f)) << f;
+  }
   for (const char* f : {"run/config.toml", "run/dataset.json", "run/report.md", "run/commands.txt",
                         "run/seed_0/train_log.csv", "run/seed_1/checkpoints/latest", "run/eval/cvar_0.1.json",
                         "run/eval/none.json", "run/eval/upper_0.1_episodes.csv", "plans.csv"}) {

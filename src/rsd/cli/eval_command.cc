@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <iostream>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "rsd/agents/baselines/registry.h"
@@ -19,6 +20,7 @@
 #include "rsd/core/config.h"
 #include "rsd/core/rng.h"
 #include "rsd/core/text.h"
+#include "rsd/core/thread_pool.h"
 #include "rsd/envs/point_mass.h"
 #include "rsd/eval/metrics.h"
 #include "rsd/eval/plots.h"
@@ -51,6 +53,7 @@ struct EvalArgs {
   std::string kernels;  // "" : the preset's plan.fused; fused | libtorch
   std::string rank_with;  // another run whose seed-S critic ranks seed S's candidates
   int64_t checkpoint = 0;  // 0: each seed's latest checkpoint; else the one saved at that step
+  int jobs = 0;  // (risk, seed) evaluations side by side; 0: as many as the cores hold at --threads each
 };
 
 // Where one evaluation's files go: eval/ for the latest checkpoints (the run's result), a folder
@@ -249,30 +252,41 @@ void RunEval(const EvalArgs& args) {
   if (risks.size() > 1 && !args.no_reference && std::find(risks.begin(), risks.end(), "none") == risks.end()) {
     risks.push_back("none");  // unguided sampling, for reference
   }
-  std::vector<agents::RsDiffuser> models;
   const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args, run_config.GetInt("train.steps", 0));
-  for (const fs::path& dir : checkpoints.dirs) models.push_back(agents::RsDiffuser::LoadWeights(dir));
-  agents::ModelOptions ranking_options = models.front().options();
-  if (!args.rank_with.empty()) {
-    for (size_t s = 0; s < seeds.size(); ++s) {
-      const fs::path dir = agents::SeedDir(args.rank_with, seeds[s]);
-      RSD_CHECK(fs::exists(dir), "--rank-with {}: it has no seed_{} (this run's seeds must all be there)",
-                args.rank_with, seeds[s]);
-      auto ranker = std::make_shared<agents::RsDiffuser>(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir)));
-      if (s == 0) ranking_options = ranker->options();
-      models[s].SetRankingModel(std::move(ranker));
+  agents::ModelOptions ranking_options;
+  // Every seed's model (with its ranking model for --rank-with). Each parallel job takes a whole
+  // set, so no model is planned with by two threads at once.
+  const auto load_models = [&] {
+    std::vector<agents::RsDiffuser> set;
+    for (const fs::path& dir : checkpoints.dirs) set.push_back(agents::RsDiffuser::LoadWeights(dir));
+    ranking_options = set.front().options();
+    if (!args.rank_with.empty()) {
+      for (size_t s = 0; s < seeds.size(); ++s) {
+        const fs::path dir = agents::SeedDir(args.rank_with, seeds[s]);
+        RSD_CHECK(fs::exists(dir), "--rank-with {}: it has no seed_{} (this run's seeds must all be there)",
+                  args.rank_with, seeds[s]);
+        auto ranker =
+            std::make_shared<agents::RsDiffuser>(agents::RsDiffuser::LoadWeights(agents::LatestCheckpoint(dir)));
+        if (s == 0) ranking_options = ranker->options();
+        set[s].SetRankingModel(std::move(ranker));
+      }
     }
-  }
+    return set;
+  };
+  std::vector<std::vector<agents::RsDiffuser>> model_sets;
+  model_sets.push_back(load_models());
 
   // Which critic scores the candidates: a model's own ranking critic when it has one, else its guide.
   const std::string ranking_kind = ranking_options.ranking_critic == "clean"
                                        ? std::string("ranking critic (clean plans)")
                                        : fmt::format("guiding critic ({} plans)", ranking_options.critic_input);
-  CheckEnvMatchesRun(args, env_config, models.front().shape().obs_dim, models.front().shape().act_dim);
+  CheckEnvMatchesRun(args, env_config, model_sets.front().front().shape().obs_dim,
+                     model_sets.front().front().shape().act_dim);
 
   core::CreateDirectories(EvalDir(run, args));
   eval::RecordCommand(run, CommandLine());
-  std::string table = TableHeader(seeds.size(), args.episodes);
+  // Each risk's plan settings.
+  std::vector<agents::PlanOptions> risk_options;
   for (const std::string& risk_spec : risks) {
     agents::PlanOptions options = preset;
     options.risk = risk_spec;
@@ -284,30 +298,68 @@ void RunEval(const EvalArgs& args) {
     // libtorch: the modules on torch's own products too (FastLinear falls back without the kernel).
     if (args.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
     if (risk_spec == "none") options.sampler.guide_scale = 0.0;
+    risk_options.push_back(options);
+  }
+
+  // Every (risk, seed) evaluation is independent — its own model set, plan seed and copy of the
+  // environment settings, the same start states and penalty streams (paired comparisons) — so
+  // they run side by side on --jobs threads and give the same episodes as one after the other.
+  const size_t n_jobs = risks.size() * seeds.size();
+  const int jobs = std::max(1, std::min<int>(static_cast<int>(n_jobs), args.jobs > 0 ? args.jobs : DefaultJobs(args.threads)));
+  while (static_cast<int>(model_sets.size()) < jobs) model_sets.push_back(load_models());
+  std::vector<eval::EvalRun> all_runs(n_jobs);
+  std::vector<agents::PlanCounts> all_counts(n_jobs);
+  std::vector<size_t> free_sets(model_sets.size());
+  for (size_t i = 0; i < free_sets.size(); ++i) free_sets[i] = i;
+  std::mutex free_mutex;
+  if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
+  core::ThreadPool pool(jobs);
+  pool.ParallelFor(static_cast<int>(n_jobs), [&](int j) {
+    const size_t r = static_cast<size_t>(j) / seeds.size(), s = static_cast<size_t>(j) % seeds.size();
+    size_t set = 0;
+    {
+      std::lock_guard<std::mutex> lock(free_mutex);
+      set = free_sets.back();
+      free_sets.pop_back();
+    }
+    agents::RsDiffuser& model = model_sets[set][s];
+    model.SetPlanOptions(risk_options[r]);
+    model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
+    const agents::PlanCounts before = model.counts();
+    core::Config job_env_config = env_config;
+    all_runs[j] = eval::RunEpisodes(args.env, job_env_config, model, args.episodes, args.eval_seed);
+    const agents::PlanCounts& after = model.counts();
+    all_counts[j].denoiser_calls = after.denoiser_calls - before.denoiser_calls;
+    all_counts[j].guide_calls = after.guide_calls - before.guide_calls;
+    all_counts[j].decisions = after.decisions - before.decisions;
+    const eval::EpisodeMetrics m = eval::ComputeMetrics(all_runs[j].episodes);
+    spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", risks[r], seeds[s], m.mean,
+                 m.cvar, m.violations, all_runs[j].seconds);
+    std::lock_guard<std::mutex> lock(free_mutex);
+    free_sets.push_back(set);
+  });
+
+  std::string table = TableHeader(seeds.size(), args.episodes);
+  for (size_t r = 0; r < risks.size(); ++r) {
+    const std::string& risk_spec = risks[r];
+    const agents::PlanOptions& options = risk_options[r];
     std::vector<eval::EvalRun> runs;
     std::vector<eval::EpisodeMetrics> metrics;
     nlohmann::json per_seed = nlohmann::json::array();
     int64_t denoiser_calls = 0, guide_calls = 0, decisions = 0;
     double ms_per_decision = 0;
     for (size_t s = 0; s < seeds.size(); ++s) {
-      agents::RsDiffuser& model = models[s];
-      model.SetPlanOptions(options);
-      model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
-      const agents::PlanCounts before = model.counts();
-      // The same start states and penalty streams for every seed and risk: paired comparisons.
-      runs.push_back(eval::RunEpisodes(args.env, env_config, model, args.episodes, args.eval_seed));
+      const size_t job = r * seeds.size() + s;
+      runs.push_back(std::move(all_runs[job]));
       metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
-      const agents::PlanCounts& after = model.counts();
-      denoiser_calls += after.denoiser_calls - before.denoiser_calls;
-      guide_calls += after.guide_calls - before.guide_calls;
-      decisions += after.decisions - before.decisions;
+      denoiser_calls += all_counts[job].denoiser_calls;
+      guide_calls += all_counts[job].guide_calls;
+      decisions += all_counts[job].decisions;
       ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
       nlohmann::json j = eval::ToJson(metrics.back());
       j["seed"] = seeds[s];
       j["seconds"] = runs.back().seconds;
       per_seed.push_back(j);
-      spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", risk_spec, seeds[s],
-                   metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
     }
     const eval::SeedAggregate agg = eval::Aggregate(metrics);
     const nlohmann::json out = {
@@ -367,6 +419,10 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
                   "eval/step_<step>/")
       ->check(AtLeastOne());
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
+  cmd->add_option("--jobs", args->jobs,
+                  "RS-Diffuser: (risk, seed) evaluations side by side (default: as many as the cores hold at "
+                  "--threads each; 1: one after the other); the episodes are the same either way")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--kernels", args->kernels,
                   "planning kernels: fused (rsd's packed kernels) or libtorch (the modules); default: plan.fused")
       ->check(CLI::IsMember({"fused", "libtorch"}));

@@ -66,8 +66,7 @@ std::vector<std::string> ArgumentsWithout(const std::vector<std::string>& option
 // sequential run gives, bit for bit. Returns false when the seeds should train here, in order.
 bool TrainSeedsSideBySide(const TrainArgs& args, const std::vector<int64_t>& seeds, int threads) {
   if (args.seed_worker || args.dist.active() || seeds.size() < 2) return false;
-  const int cores = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-  const int jobs = args.jobs > 0 ? args.jobs : std::max(1, cores / std::max(1, threads));
+  const int jobs = args.jobs > 0 ? args.jobs : DefaultJobs(threads);
   const int used = std::min<int>(jobs, static_cast<int>(seeds.size()));
   if (used < 2) return false;
   const fs::path logs = fs::path(args.out) / "logs";
