@@ -160,6 +160,15 @@ TEST(EndToEnd, BaselinesTrainEvalAct) {
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/codac --env risky-pointmass --episodes 2"), 0);
   const nlohmann::json c = nlohmann::json::parse(core::ReadFile(dir / "codac/eval/cvar_0.1.json"));
   EXPECT_NE(c.at("options").dump().find("codac.critic='qr'"), std::string::npos) << c.at("options").dump();
+  // An agent that samples as it acts (Diffusion-QL's candidates) evaluated side by side on two
+  // threads gives the episodes of one seed after the other, row for row.
+  ASSERT_EQ(RunRsd(rsd + " train --algo diffusion-ql --data " + d + "/pm.h5 --config " RSD_SOURCE_DIR
+                "/configs/baselines/diffusion_ql_pointmass_cpu.toml --out " + d + "/dql --seeds 0,1 --set dql.hidden=16"
+                " --set dql.candidates=4" + small), 0);
+  std::filesystem::copy(dir / "dql", dir / "dql_one_by_one", std::filesystem::copy_options::recursive);
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/dql --env risky-pointmass --episodes 3 --jobs 2"), 0);
+  ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/dql_one_by_one --env risky-pointmass --episodes 3 --jobs 1"), 0);
+  EXPECT_EQ(core::ReadFile(dir / "dql/eval/mean_episodes.csv"), core::ReadFile(dir / "dql_one_by_one/eval/mean_episodes.csv"));
 }
 
 // The MuJoCo path: D4RL-quality collection with a freshly trained behaviour SAC, re-collection

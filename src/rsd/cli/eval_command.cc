@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 #include <torch/torch.h>
 
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -165,6 +166,32 @@ void CheckEnvMatchesRun(const EvalArgs& args, core::Config env_config, int obs_d
             args.env, spec.obs_dim, spec.act_dim, args.run, obs_dim, act_dim, args.run);
 }
 
+// Runs jobs 0 … n−1 on `threads` threads. Each job borrows one of `sets` (one per thread: a set is
+// every seed's model, so no model is used by two threads at once) for its whole length.
+template <class Set>
+void RunJobsSideBySide(size_t n, int threads, std::vector<Set>& sets, const std::function<void(size_t, Set&)>& job) {
+  std::vector<size_t> free_sets(sets.size());
+  for (size_t i = 0; i < free_sets.size(); ++i) free_sets[i] = i;
+  std::mutex free_mutex;
+  core::ThreadPool pool(threads);
+  pool.ParallelFor(static_cast<int>(n), [&](int j) {
+    size_t set = 0;
+    {
+      std::lock_guard<std::mutex> lock(free_mutex);
+      set = free_sets.back();
+      free_sets.pop_back();
+    }
+    job(static_cast<size_t>(j), sets[set]);
+    std::lock_guard<std::mutex> lock(free_mutex);
+    free_sets.push_back(set);
+  });
+}
+
+// How many (risk, seed) evaluations run at a time.
+int EvalJobs(const EvalArgs& args, size_t n_jobs) {
+  return std::max(1, std::min<int>(static_cast<int>(n_jobs), args.jobs > 0 ? args.jobs : DefaultJobs(args.threads)));
+}
+
 // A baseline (CQL, CODAC, …): its risk is fixed at training, so one evaluation per run, labelled
 // with that risk; the same episodes, metrics and files as RS-Diffuser's.
 void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config& run_config) {
@@ -175,9 +202,16 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
                 args.rank_with.empty(),
             "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
             "{} has none", algo);
-  std::vector<std::unique_ptr<agents::offline::OfflineAgent>> agents;
+  using AgentSet = std::vector<std::unique_ptr<agents::offline::OfflineAgent>>;
   const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args, run_config.GetInt("train.steps", 0));
-  for (const fs::path& dir : checkpoints.dirs) agents.push_back(agents::offline::LoadOfflineAgent(dir, run_config));
+  const auto load_agents = [&] {
+    AgentSet set;
+    for (const fs::path& dir : checkpoints.dirs) set.push_back(agents::offline::LoadOfflineAgent(dir, run_config));
+    return set;
+  };
+  std::vector<AgentSet> agent_sets;
+  agent_sets.push_back(load_agents());
+  AgentSet& agents = agent_sets.front();
   // A risk-conditioned agent (OWCPG) acts for every level asked; the others for their own only.
   std::vector<std::string> risks = {agents.front()->risk()};
   if (args.risk_given) risks = core::SplitList(args.risks);
@@ -190,23 +224,40 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
   CheckEnvMatchesRun(args, env_config, agents.front()->spec().obs_dim, agents.front()->spec().act_dim);
   core::CreateDirectories(EvalDir(run, args));
   eval::RecordCommand(run, CommandLine());
+  // The (risk, seed) evaluations side by side, as RS-Diffuser's below. Every set is freshly loaded,
+  // so an agent that samples (Diffusion-QL, UDAC) starts each seed's only evaluation from the same
+  // generator state as one after the other; a risk-conditioned agent (OWCPG) acts
+  // deterministically, so its order of risks does not matter.
+  const size_t n_jobs = risks.size() * seeds.size();
+  const int jobs = EvalJobs(args, n_jobs);
+  while (static_cast<int>(agent_sets.size()) < jobs) agent_sets.push_back(load_agents());
+  std::vector<eval::EvalRun> all_runs(n_jobs);
+  if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
+  RunJobsSideBySide<AgentSet>(n_jobs, jobs, agent_sets, [&](size_t j, AgentSet& set) {
+    const size_t r = j / seeds.size(), s = j % seeds.size();
+    set[s]->SetRisk(risks[r]);
+    core::Config job_env_config = env_config;
+    all_runs[j] = eval::RunEpisodes(args.env, job_env_config, *set[s], args.episodes, args.eval_seed);
+    const eval::EpisodeMetrics m = eval::ComputeMetrics(all_runs[j].episodes);
+    spdlog::info("{} {} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, risks[r], seeds[s],
+                 m.mean, m.cvar, m.violations, all_runs[j].seconds);
+  });
+
   std::string table = TableHeader(seeds.size(), args.episodes);
-  for (const std::string& risk_spec : risks) {
-    for (auto& agent : agents) agent->SetRisk(risk_spec);
+  for (size_t r = 0; r < risks.size(); ++r) {
+    const std::string& risk_spec = risks[r];
     std::vector<eval::EvalRun> runs;
     std::vector<eval::EpisodeMetrics> metrics;
     nlohmann::json per_seed = nlohmann::json::array();
     double ms_per_decision = 0;
     for (size_t s = 0; s < seeds.size(); ++s) {
-      runs.push_back(eval::RunEpisodes(args.env, env_config, *agents[s], args.episodes, args.eval_seed));
+      runs.push_back(std::move(all_runs[r * seeds.size() + s]));
       metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
       ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
       nlohmann::json j = eval::ToJson(metrics.back());
       j["seed"] = seeds[s];
       j["seconds"] = runs.back().seconds;
       per_seed.push_back(j);
-      spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, seeds[s],
-                   metrics.back().mean, metrics.back().cvar, metrics.back().violations, runs.back().seconds);
     }
     const eval::SeedAggregate agg = eval::Aggregate(metrics);
     const nlohmann::json out = {{"env", args.env},
@@ -305,24 +356,14 @@ void RunEval(const EvalArgs& args) {
   // environment settings, the same start states and penalty streams (paired comparisons) — so
   // they run side by side on --jobs threads and give the same episodes as one after the other.
   const size_t n_jobs = risks.size() * seeds.size();
-  const int jobs = std::max(1, std::min<int>(static_cast<int>(n_jobs), args.jobs > 0 ? args.jobs : DefaultJobs(args.threads)));
+  const int jobs = EvalJobs(args, n_jobs);
   while (static_cast<int>(model_sets.size()) < jobs) model_sets.push_back(load_models());
   std::vector<eval::EvalRun> all_runs(n_jobs);
   std::vector<agents::PlanCounts> all_counts(n_jobs);
-  std::vector<size_t> free_sets(model_sets.size());
-  for (size_t i = 0; i < free_sets.size(); ++i) free_sets[i] = i;
-  std::mutex free_mutex;
   if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
-  core::ThreadPool pool(jobs);
-  pool.ParallelFor(static_cast<int>(n_jobs), [&](int j) {
-    const size_t r = static_cast<size_t>(j) / seeds.size(), s = static_cast<size_t>(j) % seeds.size();
-    size_t set = 0;
-    {
-      std::lock_guard<std::mutex> lock(free_mutex);
-      set = free_sets.back();
-      free_sets.pop_back();
-    }
-    agents::RsDiffuser& model = model_sets[set][s];
+  RunJobsSideBySide<std::vector<agents::RsDiffuser>>(n_jobs, jobs, model_sets, [&](size_t j, std::vector<agents::RsDiffuser>& set) {
+    const size_t r = j / seeds.size(), s = j % seeds.size();
+    agents::RsDiffuser& model = set[s];
     model.SetPlanOptions(risk_options[r]);
     model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
     const agents::PlanCounts before = model.counts();
@@ -335,8 +376,6 @@ void RunEval(const EvalArgs& args) {
     const eval::EpisodeMetrics m = eval::ComputeMetrics(all_runs[j].episodes);
     spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", risks[r], seeds[s], m.mean,
                  m.cvar, m.violations, all_runs[j].seconds);
-    std::lock_guard<std::mutex> lock(free_mutex);
-    free_sets.push_back(set);
   });
 
   std::string table = TableHeader(seeds.size(), args.episodes);
@@ -420,7 +459,7 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
       ->check(AtLeastOne());
   cmd->add_option("--threads", args->threads, "intra-op threads")->default_val(1);
   cmd->add_option("--jobs", args->jobs,
-                  "RS-Diffuser: (risk, seed) evaluations side by side (default: as many as the cores hold at "
+                  "(risk, seed) evaluations side by side (default: as many as the cores hold at "
                   "--threads each; 1: one after the other); the episodes are the same either way")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--kernels", args->kernels,
