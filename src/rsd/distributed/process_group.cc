@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 
 #include "rsd/core/error.h"
@@ -136,6 +137,11 @@ class GlooProcessGroup : public ProcessGroup {
 
 std::unique_ptr<ProcessGroup> ProcessGroup::Join(const DistributedOptions& options) {
   CheckDistributedOptions(options);
+  // A rank that writes to the socket of a peer that has died would otherwise be killed by SIGPIPE
+  // before Gloo can report EPIPE — the error naming the failure and --resume would never be
+  // printed (seen in CI: rank 0 ended with signal 13 after rank 1 was killed). Python, and so
+  // PyTorch's own launcher, ignores SIGPIPE at start-up; rsd does it when it joins a job.
+  std::signal(SIGPIPE, SIG_IGN);
   return std::make_unique<GlooProcessGroup>(options);
 }
 
