@@ -232,13 +232,14 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
   const int jobs = EvalJobs(args, n_jobs);
   while (static_cast<int>(agent_sets.size()) < jobs) agent_sets.push_back(load_agents());
   std::vector<eval::EvalRun> all_runs(n_jobs);
+  std::vector<eval::EpisodeMetrics> all_metrics(n_jobs);
   if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
   RunJobsSideBySide<AgentSet>(n_jobs, jobs, agent_sets, [&](size_t j, AgentSet& set) {
     const size_t r = j / seeds.size(), s = j % seeds.size();
     set[s]->SetRisk(risks[r]);
     core::Config job_env_config = env_config;
     all_runs[j] = eval::RunEpisodes(args.env, job_env_config, *set[s], args.episodes, args.eval_seed);
-    const eval::EpisodeMetrics m = eval::ComputeMetrics(all_runs[j].episodes);
+    const eval::EpisodeMetrics& m = all_metrics[j] = eval::ComputeMetrics(all_runs[j].episodes);
     spdlog::info("{} {} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", algo, risks[r], seeds[s],
                  m.mean, m.cvar, m.violations, all_runs[j].seconds);
   });
@@ -252,7 +253,7 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
     double ms_per_decision = 0;
     for (size_t s = 0; s < seeds.size(); ++s) {
       runs.push_back(std::move(all_runs[r * seeds.size() + s]));
-      metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
+      metrics.push_back(all_metrics[r * seeds.size() + s]);
       ms_per_decision += runs.back().ms_per_decision / static_cast<double>(seeds.size());
       nlohmann::json j = eval::ToJson(metrics.back());
       j["seed"] = seeds[s];
@@ -360,6 +361,7 @@ void RunEval(const EvalArgs& args) {
   while (static_cast<int>(model_sets.size()) < jobs) model_sets.push_back(load_models());
   std::vector<eval::EvalRun> all_runs(n_jobs);
   std::vector<agents::PlanCounts> all_counts(n_jobs);
+  std::vector<eval::EpisodeMetrics> all_metrics(n_jobs);
   if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
   RunJobsSideBySide<std::vector<agents::RsDiffuser>>(n_jobs, jobs, model_sets, [&](size_t j, std::vector<agents::RsDiffuser>& set) {
     const size_t r = j / seeds.size(), s = j % seeds.size();
@@ -373,7 +375,7 @@ void RunEval(const EvalArgs& args) {
     all_counts[j].denoiser_calls = after.denoiser_calls - before.denoiser_calls;
     all_counts[j].guide_calls = after.guide_calls - before.guide_calls;
     all_counts[j].decisions = after.decisions - before.decisions;
-    const eval::EpisodeMetrics m = eval::ComputeMetrics(all_runs[j].episodes);
+    const eval::EpisodeMetrics& m = all_metrics[j] = eval::ComputeMetrics(all_runs[j].episodes);
     spdlog::info("{} seed {}: mean {:.2f}  CVaR_0.1 {:.2f}  violations {:.2f}  ({:.1f}s)", risks[r], seeds[s], m.mean,
                  m.cvar, m.violations, all_runs[j].seconds);
   });
@@ -390,7 +392,7 @@ void RunEval(const EvalArgs& args) {
     for (size_t s = 0; s < seeds.size(); ++s) {
       const size_t job = r * seeds.size() + s;
       runs.push_back(std::move(all_runs[job]));
-      metrics.push_back(eval::ComputeMetrics(runs.back().episodes));
+      metrics.push_back(all_metrics[job]);
       denoiser_calls += all_counts[job].denoiser_calls;
       guide_calls += all_counts[job].guide_calls;
       decisions += all_counts[job].decisions;

@@ -118,6 +118,17 @@ void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, cor
   WriteDatasetRecord(run / "dataset.json", args.data, dataset);
 }
 
+// Rank 0 of a job (or the only process) prepares the run folder; every other rank and every seed
+// worker only checks that the seed folders are free, so that all of them stop at once.
+void PrepareOrCheckRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
+                          const data::OfflineDataset& dataset) {
+  if (args.dist.rank == 0 && !args.seed_worker) {
+    PrepareRunDir(args, seeds, config, dataset);
+  } else {
+    CheckSeedDirsFree(args, seeds);
+  }
+}
+
 // The job's process group when this process is one rank of a data-parallel job, else null.
 std::unique_ptr<distributed::ProcessGroup> JoinIfDistributed(const TrainArgs& args) {
   if (!args.dist.active()) return nullptr;
@@ -141,11 +152,7 @@ void RunTrainBaseline(const TrainArgs& args, const std::string& algo, core::Conf
   config.CheckAllUsed();
   std::vector<int64_t> seeds = {static_cast<int64_t>(options.seed)};
   if (!args.seeds.empty()) seeds = agents::ParseSeedList(args.seeds);
-  if (writer && !args.seed_worker) {
-    PrepareRunDir(args, seeds, config, dataset);
-  } else {
-    CheckSeedDirsFree(args, seeds);
-  }
+  PrepareOrCheckRunDir(args, seeds, config, dataset);
   if (TrainSeedsSideBySide(args, seeds, options.threads)) return;
   const std::unique_ptr<distributed::ProcessGroup> group = JoinIfDistributed(args);
   for (int64_t seed : seeds) {
@@ -211,8 +218,7 @@ void RunTrain(const TrainArgs& args) {
   for (int64_t seed : seeds) {  // every check before the run folder is touched
     agents::CheckTrainingData(dataset, args.data, options, agents::SeedDir(run, seed), args.resume);
   }
-  CheckSeedDirsFree(args, seeds);
-  if (writer && !args.seed_worker) PrepareRunDir(args, seeds, config, dataset);
+  PrepareOrCheckRunDir(args, seeds, config, dataset);
   if (TrainSeedsSideBySide(args, seeds, options.train.threads)) return;
   const std::unique_ptr<distributed::ProcessGroup> group = JoinIfDistributed(args);
 
@@ -245,7 +251,7 @@ void RegisterTrainCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--seeds", args->seeds, "train one model per seed, e.g. 0,1,2,3,4 (default: train.seed)");
   cmd->add_flag("--resume", args->resume, "continue from each seed's checkpoints/latest");
   cmd->add_option("--algo", args->algo, "rs-diffuser (default), cql, codac, oraac, owcpg, diffusion-ql or udac (sets train.algo)");
-  // Data-parallel training (rs-diffuser): the flags a cluster launcher passes (docs/DISTRIBUTED.md).
+  // Data-parallel training (every algorithm): the flags a cluster launcher passes (docs/DISTRIBUTED.md).
   cmd->add_option("--nproc", args->nproc, "train with N processes on this machine (data-parallel)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--world-size", args->dist.world_size, "processes in a multi-machine job (with --rank)");

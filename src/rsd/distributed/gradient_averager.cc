@@ -13,9 +13,10 @@ GradientAverager::GradientAverager(ProcessGroup& group, double bucket_mb)
   RSD_CHECK(bucket_mb > 0, "the all-reduce bucket size must be positive (MiB), got {}", bucket_mb);
 }
 
-int GradientAverager::AddGroup(std::vector<at::Tensor> parameters) {
+int GradientAverager::AddGroup(std::vector<at::Tensor> parameters, bool same_graph) {
   for (const at::Tensor& p : parameters) elements_ += p.numel();
   groups_.push_back(std::move(parameters));
+  same_graph_.push_back(same_graph);
   return static_cast<int>(groups_.size()) - 1;
 }
 
@@ -60,9 +61,12 @@ std::vector<double> GradientAverager::Average(const std::vector<double>& weights
     const float scale = weight_sum > 0.0F ? 1.0F / weight_sum : 0.0F;
     for (at::Tensor& p : groups_[g]) {
       const at::Tensor summed = flat.narrow(0, offset, p.numel()).view(p.sizes());
-      if (!p.grad().defined()) p.mutable_grad() = torch::zeros_like(p);
-      p.mutable_grad().copy_(summed).mul_(scale);
       offset += p.numel();
+      if (!p.grad().defined()) {
+        if (same_graph_[g]) continue;  // no rank has one (AddGroup)
+        p.mutable_grad() = torch::zeros_like(p);
+      }
+      p.mutable_grad().copy_(summed).mul_(scale);
     }
   }
   std::vector<double> sums(scalars.size());

@@ -27,7 +27,10 @@ class GradientAverager {
   GradientAverager(ProcessGroup& group, double bucket_mb);
 
   // Registers parameters whose gradients share one per-rank weight; returns the group's index.
-  int AddGroup(std::vector<at::Tensor> parameters);
+  // same_graph: every rank runs the same graph through them, so a parameter without a gradient here
+  // has none anywhere and keeps none after the average (an optimizer then skips it, as it would in
+  // one process); otherwise a missing gradient becomes the average of the others.
+  int AddGroup(std::vector<at::Tensor> parameters, bool same_graph = false);
 
   // grad ← Σ_r w_r grad_r / Σ_r w_r for every group g (weights[g] is this rank's w_r; a group whose
   // weights sum to 0 gets zero gradients). Missing gradients count as zeros. Returns `scalars`
@@ -40,6 +43,7 @@ class GradientAverager {
   ProcessGroup& group_;
   int64_t bucket_elements_;
   std::vector<std::vector<at::Tensor>> groups_;
+  std::vector<bool> same_graph_;  // per group (AddGroup)
   int64_t elements_ = 0;
   at::Tensor flat_;  // the send/receive buffer, allocated once (Average runs every step)
 };

@@ -13,23 +13,18 @@ constexpr double kBucketMiB = 4.0;
 
 void GroupPeers::AverageGradients(torch::optim::Optimizer& optimizer) {
   std::unique_ptr<distributed::GradientAverager>& averager = averagers_[&optimizer];
-  std::vector<at::Tensor> parameters;
-  for (const torch::optim::OptimizerParamGroup& g : optimizer.param_groups()) {
-    for (const at::Tensor& p : g.params()) parameters.push_back(p);
-  }
   if (!averager) {
+    std::vector<at::Tensor> parameters;
+    for (const torch::optim::OptimizerParamGroup& g : optimizer.param_groups()) {
+      for (const at::Tensor& p : g.params()) parameters.push_back(p);
+    }
     averager = std::make_unique<distributed::GradientAverager>(group_, kBucketMiB);
-    averager->AddGroup(parameters);
+    // Every rank runs the agent's same update graph: a parameter this loss does not reach has no
+    // gradient on any rank and must stay without one (Adam skips it; zeros would still move it
+    // through its momentum).
+    averager->AddGroup(std::move(parameters), /*same_graph=*/true);
   }
-  // A parameter this loss does not reach has no gradient on any rank (the ranks run the same
-  // graph); Adam skips it, so it must stay without one rather than become zeros, which Adam's
-  // momentum would still move.
-  std::vector<bool> missing(parameters.size());
-  for (size_t i = 0; i < parameters.size(); ++i) missing[i] = !parameters[i].grad().defined();
   averager->Average({1.0}, {});
-  for (size_t i = 0; i < parameters.size(); ++i) {
-    if (missing[i]) parameters[i].mutable_grad().reset();
-  }
 }
 
 std::vector<double> GroupPeers::MeanOverRanks(const std::vector<double>& local) {
