@@ -65,9 +65,10 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/short.csv"), 0);
   std::filesystem::copy(dir / "run", dir / "run_one_by_one", std::filesystem::copy_options::recursive);
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run --env risky-pointmass --risk cvar:0.1,upper:0.1 --episodes 3"
-                " --steps 2 --execute 2 --candidates 2 --jobs 3"), 0);
+                " --steps 2 --execute 2 --candidates 2 --jobs 3 --calibration"), 0);
   // The (risk, seed) evaluations side by side on three threads give the episodes of one after the
-  // other on two intra-op threads, row for row.
+  // other on two intra-op threads, row for row (and recording the critic for --calibration changes
+  // no episode).
   ASSERT_EQ(RunRsd(rsd + " eval --run " + d + "/run_one_by_one --env risky-pointmass --risk cvar:0.1,upper:0.1"
                 " --episodes 3 --steps 2 --execute 2 --candidates 2 --jobs 1 --threads 2"), 0);
   for (const char* f : {"cvar_0.1_episodes.csv", "upper_0.1_episodes.csv", "none_episodes.csv"}) {
@@ -84,6 +85,17 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_EQ(e.at("ranking_critic_kind").get<std::string>(), "ranking critic (clean plans)");
   EXPECT_EQ(e.at("aggregate").at("seeds").get<int>(), 2);
   EXPECT_TRUE(e.at("aggregate").at("cvar_0.1").at("mean").is_number());
+  // --calibration: per seed, the critic's quantiles at every decision against the returns that
+  // followed; every episode plans at its first step.
+  const nlohmann::json cal = nlohmann::json::parse(core::ReadFile(dir / "run/eval/calibration/cvar_0.1.json"));
+  ASSERT_EQ(cal.at("per_seed").size(), 2U);
+  const nlohmann::json& cal0 = cal.at("per_seed").at(0);
+  EXPECT_EQ(cal0.at("first_decision").at("decisions").get<int>(), 3);
+  EXPECT_GE(cal0.at("all_decisions").at("decisions").get<int>(), 3);
+  EXPECT_EQ(cal0.at("coverage").size(), cal0.at("quantiles").get<size_t>());
+  EXPECT_TRUE(cal.at("aggregate").at("first_decision_realised_cvar").at("mean").is_number());
+  EXPECT_TRUE(std::filesystem::exists(dir / "run/eval/calibration/upper_0.1.json"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "run_one_by_one/eval/calibration/cvar_0.1.json"));
   // Provenance for bit-for-bit repeats: the OpenBLAS kernel set that ran (Debian's LibTorch links
   // OpenBLAS, so this is a core name such as "Haswell", never empty here).
   EXPECT_FALSE(e.at("blas_kernel").get<std::string>().empty());
@@ -91,6 +103,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(report.find("| `cvar:0.1` |"), std::string::npos);
   EXPECT_NE(report.find("ddim 2 steps, 2 candidates by ranking critic (clean plans), 2 actions per plan |"), std::string::npos) << report;
   EXPECT_NE(report.find("## Commands"), std::string::npos);
+  EXPECT_NE(report.find("## Critic calibration"), std::string::npos) << report;
   // Replay: two actions from a given start state, one CSV row per step.
   core::WriteFileAtomic(dir / "actions.csv", "dx,dy\n0.1,0.0\n0.5,-0.05\n");
   ASSERT_EQ(RunRsd(rsd + " env replay --env risky-pointmass --seed 3 --init 0.5,0.5 --actions " + d +
@@ -153,6 +166,7 @@ TEST(EndToEnd, BaselinesTrainEvalAct) {
   EXPECT_LE(std::abs(act.at("action").at(0).get<double>()), 0.1);  // PointMass's bounds
   EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 2 --risk cvar:0.1"), 0);
   EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 2 --scale 3"), 0);
+  EXPECT_NE(RunRsd(rsd + " eval --run " + d + "/cql --env risky-pointmass --episodes 2 --calibration"), 0);
   EXPECT_NE(RunRsd(rsd + " train --algo td3 --data " + d + "/pm.h5 --out " + d + "/td3"), 0);
   EXPECT_NE(RunRsd(rsd + " train --algo cql --data " + d + "/pm.h5 --out " + d + "/bad --set cql.lr=1"), 0);
   ASSERT_EQ(RunRsd(rsd + " train --algo codac --data " + d + "/pm.h5 --config " RSD_SOURCE_DIR

@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 
@@ -23,12 +24,14 @@
 #include "rsd/core/text.h"
 #include "rsd/core/thread_pool.h"
 #include "rsd/envs/point_mass.h"
+#include "rsd/eval/calibration.h"
 #include "rsd/eval/metrics.h"
 #include "rsd/eval/plots.h"
 #include "rsd/eval/report.h"
 #include "rsd/eval/rollout.h"
 #include "rsd/nn/packed_linear.h"
 #include "rsd/nn/runtime.h"
+#include "rsd/risk/return_metrics.h"
 
 namespace fs = std::filesystem;
 
@@ -56,6 +59,7 @@ struct EvalArgs {
   std::string rank_with;  // another run whose seed-S critic ranks seed S's candidates
   int64_t checkpoint = 0;  // 0: each seed's latest checkpoint; else the one saved at that step
   int jobs = 0;  // (risk, seed) evaluations side by side; 0: as many as the cores hold at --threads each
+  bool calibration = false;  // also write eval/calibration/<risk>.json (RS-Diffuser's critic, issue #20)
 };
 
 // Where one evaluation's files go: eval/ for the latest checkpoints (the run's result), a folder
@@ -200,6 +204,38 @@ int EvalJobs(const EvalArgs& args, size_t n_jobs) {
   return jobs;
 }
 
+// eval/calibration/<risk>.json (beside, not among, the evaluations): each seed's critic calibration and, over seeds, mean ± std of the
+// figures a reader compares (predicted against realised CVaR_0.1 and mean, coverage error, rank
+// correlations).
+void WriteCalibration(const fs::path& path, const std::string& risk_spec, const EvalArgs& args,
+                      const std::vector<int64_t>& seeds, const std::vector<eval::Calibration>& calibrations) {
+  nlohmann::json per_seed = nlohmann::json::array();
+  std::map<std::string, std::vector<double>> figures;
+  for (size_t s = 0; s < seeds.size(); ++s) {
+    const eval::Calibration& c = calibrations[s];
+    nlohmann::json j = eval::ToJson(c);
+    j["seed"] = seeds[s];
+    per_seed.push_back(j);
+    figures["coverage_error"].push_back(c.coverage_error);
+    figures["first_decision_predicted_cvar"].push_back(c.first_decision.predicted_cvar);
+    figures["first_decision_realised_cvar"].push_back(c.first_decision.realised_cvar);
+    figures["first_decision_predicted_mean"].push_back(c.first_decision.predicted_mean);
+    figures["first_decision_realised_mean"].push_back(c.first_decision.realised_mean);
+    figures["all_decisions_predicted_cvar"].push_back(c.all_decisions.predicted_cvar);
+    figures["all_decisions_realised_cvar"].push_back(c.all_decisions.realised_cvar);
+    figures["rank_correlation_mean"].push_back(c.rank_correlation_mean);
+    figures["rank_correlation_cvar"].push_back(c.rank_correlation_cvar);
+  }
+  nlohmann::json aggregate = nlohmann::json::object();
+  for (const auto& [name, values] : figures) {
+    aggregate[name] = {{"mean", risk::Mean(values)}, {"std", risk::StdDev(values)}};
+  }
+  const nlohmann::json out = {{"env", args.env},   {"risk", risk_spec},          {"episodes", args.episodes},
+                              {"eval_seed", args.eval_seed}, {"per_seed", per_seed}, {"aggregate", aggregate}};
+  core::CreateDirectories(path.parent_path());
+  core::WriteFileAtomic(path, out.dump(2) + "\n");
+}
+
 // A baseline (CQL, CODAC, …): its risk is fixed at training, so one evaluation per run, labelled
 // with that risk; the same episodes, metrics and files as RS-Diffuser's.
 void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config& run_config) {
@@ -210,6 +246,9 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
                 args.rank_with.empty(),
             "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
             "{} has none", algo);
+  RSD_CHECK(!args.calibration,
+            "--calibration compares RS-Diffuser's critic quantiles with the returns that followed; {} has no return "
+            "distribution per plan to check: drop --calibration", algo);
   using AgentSet = std::vector<std::unique_ptr<agents::offline::OfflineAgent>>;
   const SeedCheckpoints checkpoints = CheckpointsToEvaluate(run, seeds, args, run_config.GetInt("train.steps", 0));
   const auto load_agents = [&] {
@@ -375,6 +414,7 @@ void RunEval(const EvalArgs& args) {
   std::vector<eval::EvalRun> all_runs(n_jobs);
   std::vector<agents::PlanCounts> all_counts(n_jobs);
   std::vector<eval::EpisodeMetrics> all_metrics(n_jobs);
+  std::vector<eval::Calibration> all_calibrations(n_jobs);
   if (jobs > 1) spdlog::info("{} evaluations (risks × seeds), {} at a time", n_jobs, jobs);
   RunJobsSideBySide<std::vector<agents::RsDiffuser>>(n_jobs, jobs, model_sets, [&](size_t j, std::vector<agents::RsDiffuser>& set) {
     const size_t r = j / seeds.size(), s = j % seeds.size();
@@ -383,7 +423,18 @@ void RunEval(const EvalArgs& args) {
     model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
     const agents::PlanCounts before = model.counts();
     core::Config job_env_config = env_config;
-    all_runs[j] = eval::RunEpisodes(args.env, job_env_config, model, args.episodes, args.eval_seed);
+    if (args.calibration) {
+      eval::PlanRecorder recorder(model);
+      all_runs[j] = eval::RunEpisodes(args.env, job_env_config, recorder, args.episodes, args.eval_seed);
+      all_calibrations[j] = eval::Calibrate(all_runs[j], recorder.quantiles(), model.options().gamma);
+      const eval::Calibration& c = all_calibrations[j];
+      spdlog::info("{} seed {}: critic calibration over {} decisions: coverage error {:.3f}; CVaR_0.1 predicted {:.2f} "
+                   "realised {:.2f} (first decisions), rank correlation {:.2f}",
+                   risks[r], seeds[s], c.all_decisions.decisions, c.coverage_error, c.first_decision.predicted_cvar,
+                   c.first_decision.realised_cvar, c.rank_correlation_cvar);
+    } else {
+      all_runs[j] = eval::RunEpisodes(args.env, job_env_config, model, args.episodes, args.eval_seed);
+    }
     const agents::PlanCounts& after = model.counts();
     all_counts[j].denoiser_calls = after.denoiser_calls - before.denoiser_calls;
     all_counts[j].guide_calls = after.guide_calls - before.guide_calls;
@@ -443,6 +494,10 @@ void RunEval(const EvalArgs& args) {
           {"denoiser_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(denoiser_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0},
           {"guide_calls_per_batched_decision", runs.front().policy_calls > 0 ? static_cast<double>(guide_calls) / (static_cast<double>(runs.front().policy_calls) * seeds.size()) : 0.0}}}};
     WriteEvalOutputs(run, args, env_config, risk_spec, seeds, runs, out);
+    if (args.calibration) {
+      WriteCalibration(EvalDir(run, args) / "calibration" / (eval::RiskFileStem(risk_spec) + ".json"), risk_spec, args,
+                       seeds, {all_calibrations.begin() + r * seeds.size(), all_calibrations.begin() + (r + 1) * seeds.size()});
+    }
     table += TableRow(risk_spec, options.sampler.guide_scale, agg);
   }
   std::cout << table;
@@ -489,6 +544,9 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
                   "CPUs that have them); default: plan.products")
       ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
+  cmd->add_flag("--calibration", args->calibration,
+                "also check the critic: its predicted return quantiles per plan against the discounted return that "
+                "followed (eval/calibration/<risk>.json, a table in report.md; RS-Diffuser runs)");
   cmd->add_option("--rank-with", args->rank_with,
                   "rank candidates with another run's critics (same data and horizon; seed S ranks for seed S)");
   commands.Add(cmd, [args, cmd] {

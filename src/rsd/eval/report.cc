@@ -92,6 +92,40 @@ std::string RiskFileStem(const std::string& risk) {
   return stem;
 }
 
+// The critic-calibration table, one row per risk that `rsd eval --calibration` checked
+// (eval/calibration/<risk>.json); empty when none was.
+std::string CalibrationSection(const fs::path& run) {
+  const fs::path dir = run / "eval" / "calibration";
+  if (!fs::is_directory(dir)) return "";
+  std::vector<nlohmann::json> rows;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() == ".json") rows.push_back(nlohmann::json::parse(core::ReadFile(entry.path())));
+  }
+  if (rows.empty()) return "";
+  std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) {
+    return a.at("risk").template get<std::string>() < b.at("risk").template get<std::string>();
+  });
+  std::string md =
+      "## Critic calibration\n\n"
+      "The critic's predicted return quantiles of each chosen plan against the discounted return-to-go that "
+      "followed (`rsd eval --calibration`). First decisions: CVaR_0.1 and mean of the pooled predictions against "
+      "the realised returns from the start states. Coverage error: mean over τ of |P(G ≤ z_τ) − τ| (0 when "
+      "calibrated). Rank correlation: Spearman, each decision's predicted CVaR_0.1 against its G.\n\n"
+      "| risk | decisions per seed | CVaR_0.1 predicted | CVaR_0.1 realised | mean predicted | mean realised | "
+      "coverage error | rank correlation |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : rows) {
+    const auto& a = c.at("aggregate");
+    double decisions = 0;
+    for (const auto& s : c.at("per_seed")) decisions += s.at("all_decisions").at("decisions").get<double>();
+    decisions /= std::max<double>(1.0, static_cast<double>(c.at("per_seed").size()));
+    md += fmt::format("| `{}` | {:.0f} | {} | {} | {} | {} | {} | {} |\n", c.at("risk").get<std::string>(), decisions,
+                      Cell(a.at("first_decision_predicted_cvar"), 2), Cell(a.at("first_decision_realised_cvar"), 2),
+                      Cell(a.at("first_decision_predicted_mean"), 2), Cell(a.at("first_decision_realised_mean"), 2),
+                      Cell(a.at("coverage_error"), 3), Cell(a.at("rank_correlation_cvar"), 2));
+  }
+  return md + "\n";
+}
+
 fs::path WriteRunReport(const fs::path& run) {
   std::string md = fmt::format("# Run `{}`\n\n", run.filename().string());
 
@@ -141,6 +175,7 @@ fs::path WriteRunReport(const fs::path& run) {
     md += PaperReportRow(algo, first.at("env").get<std::string>(), quality);
     md += "\nViolations: steps per episode inside the risky region. Penalties: random penalties fired per episode.\n";
     md += "CVaR_0.1: mean of the lowest 10 % of episode returns (at least one episode).\n\n";
+    md += CalibrationSection(run);
     md += "## Pictures\n\n";
     for (const auto& e : evals) {
       const std::string stem = RiskFileStem(e.at("risk").get<std::string>());

@@ -54,6 +54,7 @@ EvalRun RunEpisodes(const std::string& env_name, core::Config& env_config, agent
                 spec.act_dim);
       ++run.policy_calls;
       run.decisions += static_cast<int64_t>(replan.size());
+      for (int i : replan) run.decision_points.push_back({i, t});
       const int64_t steps = chunk.size(1);
       const double* a = chunk.data_ptr<double>();
       for (size_t k = 0; k < replan.size(); ++k) {
@@ -73,6 +74,7 @@ EvalRun RunEpisodes(const std::string& env_name, core::Config& env_config, agent
       const envs::StepResult& r = results[i];
       EpisodeRecord& e = run.episodes[i];
       e.episode_return += r.reward;
+      e.rewards.push_back(r.reward);
       e.length += 1;
       e.violations += r.risky ? 1 : 0;
       e.penalties += r.penalized ? 1 : 0;

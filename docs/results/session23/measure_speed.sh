@@ -1,0 +1,28 @@
+#!/bin/sh
+# Session 23, issue #21: the speed table's workloads on an AMD EPYC (Zen 3, AVX2 + FMA, no AVX-512:
+# no BF16 products), 1 and 2 threads, two alternated rounds, nothing else running.
+# JSON lines to $1, each tagged with who/round.
+#   peer-1.13  CleanDiffuser 05f17fc on Debian's PyTorch 1.13 (apt python3-torch)
+#   peer-2.5   the same code on PyTorch 2.5.1 from PyPI (a venv; CPU execution), where installed
+#   rsd        this checkout's build/src/rsd/cli/rsd
+OUT=$1
+B=${B:-/work/main/build/src/rsd/cli/rsd}
+PEER=/work/shared/tools/peer_bench.py
+CD=${CD:-/work/runs23/cd}
+PT2=${PT2:-/work/runs23/pt2/bin/python}
+tag() { sed "s/^{/{\"who\": \"$1\", \"round\": $round, /" >> $OUT; }
+$B bench --what sgemm --threads 1 | tag rsd
+for round in 1 2; do
+  for th in 1 2; do
+    for py in 1.13 2.5; do
+      P=/usr/bin/python3; [ $py = 2.5 ] && P=$PT2
+      [ -x "$P" ] || continue
+      CD=$CD $P $PEER --obs-dim 4 --plans 1 --threads $th --reps 5 --what plan | tag peer-$py
+      CD=$CD $P $PEER --obs-dim 4 --plans 50 --threads $th --reps 3 --what plan | tag peer-$py
+      CD=$CD $P $PEER --obs-dim 4 --batch 256 --threads $th --reps 3 --what train | tag peer-$py
+    done
+    $B bench --what plan --plans 1 --threads $th --repeats 5 | tag rsd
+    $B bench --what plan --plans 50 --threads $th --repeats 3 | tag rsd
+    $B bench --what train --threads $th --repeats 3 | tag rsd
+  done
+done
