@@ -10,8 +10,10 @@ B=${B:-/work/main/build/src/rsd/cli/rsd}
 PEER=/work/shared/tools/peer_bench.py
 CD=${CD:-/work/runs23/cd}
 PT2=${PT2:-/work/runs23/pt2/bin/python}
+DATA=${DATA:-/work/runs23/pm/pm_a01.h5}
+T=$(mktemp -d)
 tag() { sed "s/^{/{\"who\": \"$1\", \"round\": $round, /" >> $OUT; }
-$B bench --what sgemm --threads 1 | tag rsd
+round=0; $B bench --what sgemm --threads 1 | tag rsd
 for round in 1 2; do
   for th in 1 2; do
     for py in 1.13 2.5; do
@@ -24,5 +26,11 @@ for round in 1 2; do
     $B bench --what plan --plans 1 --threads $th --repeats 5 | tag rsd
     $B bench --what plan --plans 50 --threads $th --repeats 3 | tag rsd
     $B bench --what train --threads $th --repeats 3 | tag rsd
+    # 200 steps of the PointMass preset (d 64 planner and critic, inverse dynamics), from scratch.
+    rm -rf $T/run
+    s=$($B train --data $DATA --config /work/main/configs/pointmass_cpu.toml --out $T/run --set train.steps=200 \
+        --set train.threads=$th 2>&1 | sed -n 's/.*steps 0→200 in \([0-9.]*\)s.*/\1/p')
+    echo "{\"what\": \"pointmass_preset_200_steps\", \"threads\": $th, \"seconds\": $s}" | tag rsd
   done
 done
+rm -rf $T
