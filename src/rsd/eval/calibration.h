@@ -33,6 +33,9 @@ namespace rsd::eval {
 
 // Plans with an RsDiffuser and keeps the critic quantiles (raw return units) of every plan it
 // returned, one row per planned state, in the order eval::RunEpisodes records decision points.
+// They are the quantiles the model scored its final plan with (PlanResult.quantiles): its ranking
+// critic's when the run has one (or --rank-with's), else the guiding critic's at the lowest noise
+// level t_min — not the noisy-plan values guidance climbed at earlier denoising steps.
 class PlanRecorder : public agents::Policy {
  public:
   explicit PlanRecorder(agents::RsDiffuser& model) : model_(model) {}
