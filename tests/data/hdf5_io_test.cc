@@ -168,5 +168,29 @@ TEST(D4rlIo, SummaryCountsEpisodesPenaltiesAndViolations) {
   EXPECT_NE(FormatSummary(s, "x.h5").find("CVaR_0.1"), std::string::npos);
 }
 
+// Risky and penalised rows are counted per row and per episode: three risky rows in two episodes,
+// one of them penalised twice, make 3 violations in 2 episodes and 2 penalties in 1 episode.
+TEST(D4rlIo, SummaryCountsTheEpisodesARiskyRegionIsSeenIn) {
+  OfflineDataset d = Example();
+  const std::vector<Episode> episodes = d.Episodes();
+  ASSERT_GE(episodes.size(), 3U);
+  ASSERT_GE(episodes[0].length(), 2);
+  std::fill(d.infos["risky"].begin(), d.infos["risky"].end(), 0.0F);
+  std::fill(d.infos["penalized"].begin(), d.infos["penalized"].end(), 0.0F);
+  for (int64_t row : {episodes[0].begin, episodes[0].begin + 1, episodes[2].begin}) d.infos["risky"][row] = 1.0F;
+  for (int64_t row : {episodes[0].begin, episodes[0].begin + 1}) d.infos["penalized"][row] = 1.0F;
+  const DatasetSummary s = Summarize(d);
+  EXPECT_EQ(s.violations, 3);
+  EXPECT_EQ(s.episodes_with_violations, 2);
+  EXPECT_EQ(s.penalties, 2);
+  EXPECT_EQ(s.episodes_with_penalties, 1);
+  const std::string text = FormatSummary(s, "x.h5");
+  EXPECT_NE(text.find("penalties    2   (in 1 episode; 66.7 % of the risky steps)"), std::string::npos) << text;
+  EXPECT_NE(text.find("violations   3   (steps in the risky condition, in 2 episodes)"), std::string::npos) << text;
+  d.infos.erase("penalized");
+  EXPECT_EQ(Summarize(d).episodes_with_penalties, -1);
+  EXPECT_NE(FormatSummary(Summarize(d), "x.h5").find("penalties    n/a"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace rsd::data

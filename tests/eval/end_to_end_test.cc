@@ -104,6 +104,7 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   EXPECT_NE(report.find("ddim 2 steps, 2 candidates by ranking critic (clean plans), 2 actions per plan |"), std::string::npos) << report;
   EXPECT_NE(report.find("## Commands"), std::string::npos);
   EXPECT_NE(report.find("## Critic calibration"), std::string::npos) << report;
+  EXPECT_NE(report.find(" violation steps (in "), std::string::npos) << report;  // dataset.json's episode counts
   // Replay: two actions from a given start state, one CSV row per step.
   core::WriteFileAtomic(dir / "actions.csv", "dx,dy\n0.1,0.0\n0.5,-0.05\n");
   ASSERT_EQ(RunRsd(rsd + " env replay --env risky-pointmass --seed 3 --init 0.5,0.5 --actions " + d +

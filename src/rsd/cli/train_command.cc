@@ -104,6 +104,8 @@ void WriteDatasetRecord(const fs::path& path, const std::string& source, const d
                       {"return_cvar_0.1", s.returns.cvar},
                       {"penalties", s.penalties},
                       {"violations", s.violations},
+                      {"episodes_with_penalties", s.episodes_with_penalties},
+                      {"episodes_with_violations", s.episodes_with_violations},
                       {"metadata", s.metadata}};
   core::WriteFileAtomic(path, j.dump(2) + "\n");
 }

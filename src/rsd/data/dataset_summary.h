@@ -23,6 +23,10 @@ struct DatasetSummary {
   risk::ReturnStats returns;      // undiscounted episode returns, CVaR at α = 0.1
   int64_t penalties = -1;         // rows with infos/penalized set; −1 when the column is absent
   int64_t violations = -1;        // rows with infos/risky set; −1 when absent
+  // How many episodes those rows fall in (−1 when the column is absent): a critic learns a risky
+  // region's tail from these episodes alone, however many rows they have (issue #20's coverage).
+  int64_t episodes_with_penalties = -1;
+  int64_t episodes_with_violations = -1;
   bool has_next_observations = false;
   std::map<std::string, std::string> metadata;
 };

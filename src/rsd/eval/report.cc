@@ -195,12 +195,17 @@ fs::path WriteRunReport(const fs::path& run) {
   if (fs::exists(run / "dataset.json")) {
     const nlohmann::json d = nlohmann::json::parse(core::ReadFile(run / "dataset.json"));
     md += "## Dataset\n\n";
+    // Runs trained before the per-episode counts were recorded have none (−1).
+    const int64_t penalised_episodes = d.value("episodes_with_penalties", int64_t{-1});
+    const int64_t risky_episodes = d.value("episodes_with_violations", int64_t{-1});
     md += fmt::format("`{}`: {} transitions, {} episodes; episode return mean {:.2f}, median {:.2f}, CVaR_0.1 {:.2f}; "
-                      "{} penalties, {} violation steps.\n\n",
+                      "{} penalties{}, {} violation steps{}.\n\n",
                       d.at("path").get<std::string>(), d.at("transitions").get<int64_t>(), d.at("episodes").get<int64_t>(),
                       d.at("return_mean").get<double>(), d.at("return_median").get<double>(),
                       d.at("return_cvar_0.1").get<double>(), d.at("penalties").get<int64_t>(),
-                      d.at("violations").get<int64_t>());
+                      penalised_episodes >= 0 ? fmt::format(" (in {} episodes)", penalised_episodes) : "",
+                      d.at("violations").get<int64_t>(),
+                      risky_episodes >= 0 ? fmt::format(" (in {} episodes)", risky_episodes) : "");
     if (d.contains("metadata")) {
       md += "| provenance | value |\n|---|---|\n";
       for (const auto& [key, value] : d.at("metadata").items()) {
