@@ -423,17 +423,17 @@ void RunEval(const EvalArgs& args) {
     model.SetInferenceSeed(core::DeriveSeed(args.eval_seed, "plan", static_cast<uint64_t>(seeds[s])));
     const agents::PlanCounts before = model.counts();
     core::Config job_env_config = env_config;
+    // With --calibration the model plans through a recorder that keeps each plan's quantiles.
+    eval::PlanRecorder recorder(model);
+    agents::Policy& policy = args.calibration ? static_cast<agents::Policy&>(recorder) : model;
+    all_runs[j] = eval::RunEpisodes(args.env, job_env_config, policy, args.episodes, args.eval_seed);
     if (args.calibration) {
-      eval::PlanRecorder recorder(model);
-      all_runs[j] = eval::RunEpisodes(args.env, job_env_config, recorder, args.episodes, args.eval_seed);
       all_calibrations[j] = eval::Calibrate(all_runs[j], recorder.quantiles(), model.options().gamma);
       const eval::Calibration& c = all_calibrations[j];
       spdlog::info("{} seed {}: critic calibration over {} decisions: coverage error {:.3f}; CVaR_0.1 predicted {:.2f} "
                    "realised {:.2f} (first decisions), rank correlation {:.2f}",
                    risks[r], seeds[s], c.all_decisions.decisions, c.coverage_error, c.first_decision.predicted_cvar,
                    c.first_decision.realised_cvar, c.rank_correlation_cvar);
-    } else {
-      all_runs[j] = eval::RunEpisodes(args.env, job_env_config, model, args.episodes, args.eval_seed);
     }
     const agents::PlanCounts& after = model.counts();
     all_counts[j].denoiser_calls = after.denoiser_calls - before.denoiser_calls;

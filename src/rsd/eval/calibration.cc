@@ -106,9 +106,8 @@ Calibration Calibrate(const EvalRun& run, const std::vector<std::vector<double>>
   std::vector<double> own_mean(decisions), own_cvar(decisions);
   std::vector<size_t> all(decisions), first;
   c.realised.resize(decisions);
-  c.tau.resize(c.quantiles);
   c.coverage.assign(c.quantiles, 0.0);
-  for (int i = 0; i < c.quantiles; ++i) c.tau[i] = (2.0 * i + 1.0) / (2.0 * c.quantiles);
+  c.tau = risk::QuantileMidpoints(c.quantiles);
   for (size_t d = 0; d < decisions; ++d) {
     const DecisionPoint& point = run.decision_points[d];
     RSD_CHECK(point.episode >= 0 && static_cast<size_t>(point.episode) < rtg.size() && point.step >= 0 &&
