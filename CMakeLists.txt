@@ -102,6 +102,40 @@ add_library(rsd_torch INTERFACE)
 target_link_libraries(rsd_torch INTERFACE ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
 target_include_directories(rsd_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
 
+# Precompiled LibTorch headers. <torch/torch.h> alone took 30 s of each 25-37 s compile at -O3
+# (AMD Zen 3, 2 cores) and about 90 of rsd's files include it, so parsing it was most of a 28-minute
+# build; loaded from a precompiled header it takes a few seconds. GCC accepts a precompiled header
+# only under the same -fPIC / -fPIE setting it was made with, so there is one for libraries and one
+# for executables, each made once and reused by every target that includes LibTorch
+# (rsd_use_torch_pch). A file compiled with other options (gelu.cc's -fno-trapping-math) has GCC
+# read the header as text instead, which is correct, only slower. GCC only: clang (make fuzz)
+# refuses a precompiled header whose options differ in any way.
+option(RSD_PCH "Precompile LibTorch's headers once for all targets (GCC)" ON)
+if(RSD_PCH AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set(RSD_PCH OFF)
+endif()
+if(RSD_PCH)
+  add_library(rsd_torch_pch_lib OBJECT cmake/torch_pch/empty.cc)
+  target_link_libraries(rsd_torch_pch_lib PRIVATE rsd_torch)
+  target_precompile_headers(rsd_torch_pch_lib PRIVATE <torch/torch.h>)
+  add_executable(rsd_torch_pch_exe cmake/torch_pch/main.cc)
+  target_link_libraries(rsd_torch_pch_exe PRIVATE rsd_torch)
+  target_precompile_headers(rsd_torch_pch_exe PRIVATE <torch/torch.h>)
+endif()
+function(rsd_use_torch_pch)
+  if(NOT RSD_PCH)
+    return()
+  endif()
+  foreach(target IN LISTS ARGN)
+    get_target_property(type ${target} TYPE)
+    if(type STREQUAL "EXECUTABLE")
+      target_precompile_headers(${target} REUSE_FROM rsd_torch_pch_exe)
+    else()
+      target_precompile_headers(${target} REUSE_FROM rsd_torch_pch_lib)
+    endif()
+  endforeach()
+endfunction()
+
 # rsd_add_library(NAME SOURCES ... DEPS ...) defines rsd_NAME with alias rsd::NAME.
 function(rsd_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})

@@ -39,3 +39,5 @@ foreach(name IN LISTS RSD_FUZZ_HARNESSES)
   target_link_libraries(${name} PRIVATE ${${name}_DEPS} rsd_warnings)
   target_include_directories(${name} SYSTEM PRIVATE ${provider_dir})
 endforeach()
+# The model-file harness reads checkpoints through LibTorch: it shares the precompiled header.
+rsd_use_torch_pch(fuzz_model_file)

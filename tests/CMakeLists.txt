@@ -10,6 +10,7 @@ set(RSD_TEST_ENV "OMP_NUM_THREADS=1")
 function(rsd_add_test_binary name label)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+  rsd_use_torch_pch(${name})
   gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT ${RSD_TEST_ENV} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -41,6 +42,7 @@ target_compile_definitions(rsd_model_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOU
 # per-test discovery would train once per test.
 add_executable(rsd_three_behaviours_test model/three_behaviours_test.cc)
 target_link_libraries(rsd_three_behaviours_test PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
+rsd_use_torch_pch(rsd_three_behaviours_test)
 add_test(NAME ThreeBehaviours COMMAND rsd_three_behaviours_test)
 # COST: start the two longest tests first so they overlap the many short ones.
 set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast COST 1000 ENVIRONMENT ${RSD_TEST_ENV})
@@ -57,6 +59,7 @@ function(rsd_add_binary_test name test_name cost source)
   target_link_libraries(${name} PRIVATE rsd_test_support GTest::gtest_main rsd_warnings)
   target_compile_definitions(${name} PRIVATE RSD_BINARY="$<TARGET_FILE:rsd>" RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} rsd)
+  rsd_use_torch_pch(${name})
   add_test(NAME ${test_name} COMMAND ${name})
   set_tests_properties(${test_name} PROPERTIES LABELS fast COST ${cost} ENVIRONMENT ${RSD_TEST_ENV})
 endfunction()

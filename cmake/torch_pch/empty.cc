@@ -1,0 +1,1 @@
+// Compiled only to make the precompiled LibTorch header for libraries (see CMakeLists.txt).
