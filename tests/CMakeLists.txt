@@ -89,6 +89,13 @@ target_link_libraries(rsd_baselines_slow_tests PRIVATE rsd::baselines)
 rsd_add_binary_test(rsd_suite_test Suite 200 cli/suite_test.cc)
 target_link_libraries(rsd_suite_test PRIVATE rsd::suite)
 
+# `long`: the three fast tests that spend most of their time training, on the library code the
+# unit tests already run (the statistical three-behaviour model; every baseline across two ranks;
+# every algorithm on one and two threads). The sanitizer pass (make test-asan) leaves them out:
+# under ASan + UBSan they took 528, 296 and 136 s of its ~30 CPU-minutes (Zen 3). Every other pass
+# runs them, and `make test-asan-all` runs them under the sanitizers too.
+set_property(TEST ThreeBehaviours DistributedBaselines TrainThreads APPEND PROPERTY LABELS long)
+
 # `import rsd` (issue #22): the Python module against the CLI, with .venv's Gymnasium when
 # scripts/setup-python.sh made it (the Gymnasium checks skip, saying why, without it).
 if(RSD_PYTHON)
