@@ -102,14 +102,14 @@ add_library(rsd_torch INTERFACE)
 target_link_libraries(rsd_torch INTERFACE ${TORCH_LIBRARIES} OpenMP::OpenMP_CXX)
 target_include_directories(rsd_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
 
-# Precompiled LibTorch headers. <torch/torch.h> alone took 30 s of each 25-37 s compile at -O3
-# (AMD Zen 3, 2 cores) and about 90 of rsd's files include it, so parsing it was most of a 28-minute
-# build; loaded from a precompiled header it takes a few seconds. GCC accepts a precompiled header
+# Precompiled LibTorch headers. A file holding only #include <torch/torch.h> took 30 s to compile at
+# -O3 (AMD Zen 3, beside a build), each of the ~90 rsd files that include it 25-37 s, so parsing it
+# was most of a 28-minute build; with the precompiled header those files take about 12 s. GCC accepts a precompiled header
 # only under the same -fPIC / -fPIE setting it was made with, so there is one for libraries and one
 # for executables, each made once and reused by every target that includes LibTorch
-# (rsd_use_torch_pch). A file compiled with other options (gelu.cc's -fno-trapping-math) has GCC
-# read the header as text instead, which is correct, only slower. GCC only: clang (make fuzz)
-# refuses a precompiled header whose options differ in any way.
+# (rsd_use_torch_pch). A file compiled under options the header was not made with would have GCC
+# read the header as text instead, correct but slower (-Winvalid-pch reported none here). GCC only:
+# clang (make fuzz) refuses a precompiled header whose options differ in any way.
 option(RSD_PCH "Precompile LibTorch's headers once for all targets (GCC)" ON)
 if(RSD_PCH AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   set(RSD_PCH OFF)

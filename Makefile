@@ -30,7 +30,7 @@ test-all: build
 # The fast suite built with AddressSanitizer + UndefinedBehaviorSanitizer (issue #17). Its own build
 # folder, so it never disturbs the optimised one. ASAN_OPTIONS make every finding fatal.
 # -Og -g1 (line tables only): reports still name file and line. The instrumented build was the
-# longest part of CI (27 min on 2 Zen 3 cores at -O1): -Og compiles in 63 % of -O1's CPU time
+# longest part of CI (≈ 26 min on 2 Zen 3 cores at -O1): -Og compiles in 63 % of -O1's CPU time
 # (agents/offline/offline_trainer.cc: 41.5 s against 66.1 s user), -O1 in half of -O2 -g's.
 # test-asan leaves out the tests labelled `long` (tests/CMakeLists.txt); test-asan-all runs them too.
 ASAN_BUILD ?= build-asan

@@ -92,7 +92,7 @@ target_link_libraries(rsd_suite_test PRIVATE rsd::suite)
 # `long`: the three fast tests that spend most of their time training, on the library code the
 # unit tests already run (the statistical three-behaviour model; every baseline across two ranks;
 # every algorithm on one and two threads). The sanitizer pass (make test-asan) leaves them out:
-# under ASan + UBSan they took 528, 296 and 136 s of its ~30 CPU-minutes (Zen 3). Every other pass
+# under ASan + UBSan they took 528, 296 and 136 s of its 1,200 s on 2 Zen 3 cores. Every other pass
 # runs them, and `make test-asan-all` runs them under the sanitizers too.
 set_property(TEST ThreeBehaviours DistributedBaselines TrainThreads APPEND PROPERTY LABELS long)
 
