@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 using testing::RunToEnd;
 
 struct Case {
+  const char* name;     // the test's and its folder's name
   const char* algo;
   const char* config;   // under configs/
   const char* weights;  // the checkpoint's weight file
@@ -43,7 +44,7 @@ class TrainThreads : public testing::TinyPointMassSuite<::testing::TestWithParam
 };
 
 TEST_P(TrainThreads, SameWeightsOnOneAndTwoThreads) {
-  const fs::path d = data_dir() / GetParam().algo;
+  const fs::path d = data_dir() / GetParam().name;
   for (const int threads : {1, 2}) {
     const fs::path log = d.string() + "_t" + std::to_string(threads) + ".log";
     ASSERT_EQ(RunToEnd(TrainArguments(d / ("t" + std::to_string(threads)),
@@ -60,18 +61,19 @@ TEST_P(TrainThreads, SameWeightsOnOneAndTwoThreads) {
 
 INSTANTIATE_TEST_SUITE_P(
     EveryAlgorithm, TrainThreads,
-    ::testing::Values(Case{"rs-diffuser", "pointmass_cpu.toml", "model.pt", "--set model.ranking_critic=clean"},
-                      Case{"cql", "baselines/cql_pointmass_cpu.toml", "agent.pt", "--set cql.auto_alpha=true"},
-                      Case{"codac", "baselines/codac_pointmass_cpu.toml", "agent.pt", "--set codac.critic=iqn"},
-                      Case{"oraac", "baselines/oraac_pointmass_cpu.toml", "agent.pt", ""},
-                      Case{"owcpg", "baselines/owcpg_pointmass_cpu.toml", "agent.pt", ""},
-                      Case{"diffusion-ql", "baselines/diffusion_ql_pointmass_cpu.toml", "agent.pt", ""},
-                      Case{"udac", "baselines/udac_pointmass_cpu.toml", "agent.pt", ""}),
-    [](const ::testing::TestParamInfo<Case>& info) {
-      std::string name = info.param.algo;
-      for (char& ch : name) ch = ch == '-' ? '_' : ch;
-      return name;
-    });
+    ::testing::Values(
+        Case{"rs_diffuser", "rs-diffuser", "pointmass_cpu.toml", "model.pt", "--set model.ranking_critic=clean"},
+        // The planner's and the critic's halves of a step run side by side on two threads; here the
+        // critic's half also draws noise (the diffusion decoder) and learns on its own batch.
+        Case{"rs_diffuser_own_critic_batch", "rs-diffuser", "pointmass_cpu.toml", "model.pt",
+             "--set model.invdyn_kind=diffusion --set train.critic_risky_fraction=0.3"},
+        Case{"cql", "cql", "baselines/cql_pointmass_cpu.toml", "agent.pt", "--set cql.auto_alpha=true"},
+        Case{"codac", "codac", "baselines/codac_pointmass_cpu.toml", "agent.pt", "--set codac.critic=iqn"},
+        Case{"oraac", "oraac", "baselines/oraac_pointmass_cpu.toml", "agent.pt", ""},
+        Case{"owcpg", "owcpg", "baselines/owcpg_pointmass_cpu.toml", "agent.pt", ""},
+        Case{"diffusion_ql", "diffusion-ql", "baselines/diffusion_ql_pointmass_cpu.toml", "agent.pt", ""},
+        Case{"udac", "udac", "baselines/udac_pointmass_cpu.toml", "agent.pt", ""}),
+    [](const ::testing::TestParamInfo<Case>& info) { return std::string(info.param.name); });
 
 class TrainThreadsDefault : public testing::TinyPointMassSuite<> {};
 

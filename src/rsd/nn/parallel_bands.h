@@ -5,9 +5,11 @@
 //
 //   ForBands(rows, ProductFlops(rows, k, n), [&](int64_t first, int64_t count) { … });  // products
 //   ForRows(rows, width, [&](int64_t begin, int64_t end) { … });                       // elementwise
+//   SideBySide([&] { planner_step(); }, [&] { critic_step(); });                        // two tasks
 #pragma once
 
 #include <ATen/Parallel.h>
+#include <c10/core/GradMode.h>
 
 #include <algorithm>
 #include <cstdint>
@@ -50,6 +52,28 @@ void ForRows(int64_t rows, int64_t width, const F& f) {
   constexpr int64_t kGrainFloats = 32768;  // ATen's own grain for elementwise loops (GRAIN_SIZE)
   const int64_t grain = std::max<int64_t>(1, kGrainFloats / std::max<int64_t>(width, 1));
   at::parallel_for(0, rows, grain, f);
+}
+
+// first() and second() at the same time, one intra-op thread each, when the pool has two or more
+// threads and this is not already a parallel region; otherwise first() then second() on this thread.
+// The two must not write anything the other reads (a training step's planner and critic: disjoint
+// parameters, the noise drawn before). Inside them ForBands and ForRows stay on their own thread (a
+// parallel region does not nest), and so do LibTorch's operations. Autograd's grad mode is
+// thread-local and the pool does not carry it, so each task runs under the caller's. An exception in
+// either reaches the caller (after both have ended).
+template <typename First, typename Second>
+void SideBySide(const First& first, const Second& second) {
+  const bool grad_enabled = c10::GradMode::is_enabled();
+  at::parallel_for(0, 2, 1, [&](int64_t begin, int64_t end) {
+    c10::AutoGradMode grad_mode(grad_enabled);
+    for (int64_t task = begin; task < end; ++task) {
+      if (task == 0) {
+        first();
+      } else {
+        second();
+      }
+    }
+  });
 }
 
 }  // namespace rsd::nn

@@ -8,6 +8,7 @@
 #include "rsd/diffusion/plan_noising.h"
 #include "rsd/nn/ema.h"
 #include "rsd/nn/packed_linear.h"
+#include "rsd/nn/parallel_bands.h"
 
 namespace rsd::agents {
 namespace {
@@ -72,13 +73,13 @@ at::Tensor RsDiffuser::RawActions(const at::Tensor& unit) const {
   return (unit + 1.0) * 0.5 * (shape_.act_high - shape_.act_low) + shape_.act_low;
 }
 
-Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
-                                 const data::PlanBatch* critic_batch) {
+Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
+                                             const data::PlanBatch* critic_batch) {
   Losses losses;
+  // The noise first, on this thread and in a fixed order (planner's, then the critic's own batch's),
+  // so that the draws do not depend on how the two halves below are scheduled. Only the inverse
+  // dynamics draws inside its half (the diffusion decoder's k and ε), and nothing else draws then.
   const diffusion::NoisedPlans noised = diffusion::NoisePlans(schedule_, batch.plan, generator, batch.slice);
-  losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
-
-  // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
   const data::PlanBatch& cb = critic_batch != nullptr ? *critic_batch : batch;
   at::Tensor critic_x, critic_t;
   if (options_.critic_input == "clean") {
@@ -92,25 +93,39 @@ Losses RsDiffuser::ComputeLosses(const data::PlanBatch& batch, at::Generator& ge
     critic_x = noised.x_t.detach();
     critic_t = noised.t;
   }
-  auto [quantiles, flag_logits] = critic_->ForwardWithFrameFlags(critic_x, critic_t);
-  losses.critic = critic::QuantileHuberLoss(quantiles, shape_.return_scale.ToUnit(cb.returns), options_.kappa);
-  if (flag_logits.defined()) {
-    // Auxiliary: which frames of the clean plan are risky, read from the noisy one (the posterior
-    // at high noise, exact near k = 0). Shapes the trunk's features; the quantiles never read it.
-    RSD_CHECK(cb.frame_flags.defined(), "model.critic_risky_head needs per-frame risky flags in the batch");
-    losses.critic_flags = torch::binary_cross_entropy_with_logits(flag_logits, cb.frame_flags);
-    losses.critic = losses.critic + options_.critic_risky_head * losses.critic_flags;
-  }
 
-  if (ranking_critic_) {
-    // The ranker only ever scores final (clean) plans, so it learns on clean windows at t_min.
-    const at::Tensor t_min = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
-    losses.ranking_critic = critic::QuantileHuberLoss(ranking_critic_->forward(cb.plan, t_min),
-                                                      shape_.return_scale.ToUnit(cb.returns), options_.kappa);
-  }
-
-  losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action),
-                                batch.has_next, generator, batch.slice);
+  // The planner's loss and the rest touch disjoint parameters and share no tensor that needs a
+  // gradient (the critic reads the noised plans detached), so their forward and backward passes run
+  // side by side on two intra-op threads. Each parameter's gradient is computed exactly as one
+  // backward of the summed losses computes it, so the bits do not depend on the thread count.
+  const auto planner_half = [&] {
+    losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
+    losses.planner.backward();
+  };
+  const auto critic_half = [&] {
+    // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
+    auto [quantiles, flag_logits] = critic_->ForwardWithFrameFlags(critic_x, critic_t);
+    losses.critic = critic::QuantileHuberLoss(quantiles, shape_.return_scale.ToUnit(cb.returns), options_.kappa);
+    if (flag_logits.defined()) {
+      // Auxiliary: which frames of the clean plan are risky, read from the noisy one (the posterior
+      // at high noise, exact near k = 0). Shapes the trunk's features; the quantiles never read it.
+      RSD_CHECK(cb.frame_flags.defined(), "model.critic_risky_head needs per-frame risky flags in the batch");
+      losses.critic_flags = torch::binary_cross_entropy_with_logits(flag_logits, cb.frame_flags);
+      losses.critic = losses.critic + options_.critic_risky_head * losses.critic_flags;
+    }
+    losses.invdyn = invdyn_->Loss(batch.state, batch.next_state, UnitActions(batch.action), batch.has_next,
+                                  generator, batch.slice);
+    at::Tensor total = losses.critic + losses.invdyn;
+    if (ranking_critic_) {
+      // The ranker only ever scores final (clean) plans, so it learns on clean windows at t_min.
+      const at::Tensor t_min = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
+      losses.ranking_critic = critic::QuantileHuberLoss(ranking_critic_->forward(cb.plan, t_min),
+                                                        shape_.return_scale.ToUnit(cb.returns), options_.kappa);
+      total = total + losses.ranking_critic;
+    }
+    total.backward();
+  };
+  nn::SideBySide(planner_half, critic_half);
   return losses;
 }
 

@@ -1,7 +1,8 @@
 // RsDiffuser: the planner, the distributional critic and the inverse dynamics of RS-Diffuser, with
 // the normalizer, return scale and action bounds they were trained with (paper Algorithm 1).
 //
-// Training computes the three losses on one batch of plan windows (ComputeLosses). Acting plans for
+// Training computes the three losses and their gradients on one batch of plan windows
+// (ComputeLossesAndGradients). Acting plans for
 // a whole batch of states at once: DDIM (or DDPM) sampling from the EMA planner, guided at every
 // step by ∇_x ρ_α of the critic's quantiles; optionally several candidates per state ranked by ρ_α
 // of the final plan; then f_ψ(s_t, ŝ_{t+1}) decodes the first action. The risk measure and guide
@@ -74,13 +75,15 @@ class RsDiffuser : public Policy {
   const TaskShape& shape() const { return shape_; }
   int frames() const { return options_.horizon + 1; }
 
-  // Training: the three losses of Algorithm 1 on one batch. Planner and critic see the same noised
-  // plans, so the critic learns on exactly the inputs guidance will give it. With
-  // model.ranking_critic = "clean", also the ranking critic's loss on the same windows, clean.
-  // With `critic_batch`, the critic learns on that batch (noised on its own) instead: the trainer
-  // passes one that over-represents the windows touching risky rows (train.critic_risky_fraction).
-  Losses ComputeLosses(const data::PlanBatch& batch, at::Generator& generator,
-                       const data::PlanBatch* critic_batch = nullptr);
+  // Training: the three losses of Algorithm 1 on one batch, and their gradients accumulated into
+  // the parameters' .grad (zero them first). Planner and critic see the same noised plans, so the
+  // critic learns on exactly the inputs guidance will give it. With model.ranking_critic = "clean",
+  // also the ranking critic's loss on the same windows, clean. With `critic_batch`, the critic
+  // learns on that batch (noised on its own) instead: the trainer passes one that over-represents
+  // the windows touching risky rows (train.critic_risky_fraction). With two or more intra-op
+  // threads the planner's half and the critic's run side by side (the same bits as one thread).
+  Losses ComputeLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
+                                   const data::PlanBatch* critic_batch = nullptr);
   // The EMA copy of the planner follows the live one (DESIGN: decay 0.9999).
   void UpdateEma(double decay, int64_t step);
 

@@ -320,22 +320,17 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
       batch = batch.Rows(rank * local_rows, local_rows);
       if (critic_batch) critic_batch = critic_batch->Rows(rank * local_rows, local_rows);
     }
-    const Losses losses = model->ComputeLosses(batch, state.generator, critic_batch ? &*critic_batch : nullptr);
+    state.planner_opt->zero_grad();
+    state.critic_opt->zero_grad();
+    state.invdyn_opt->zero_grad();
+    if (ranking_critic) state.ranking_critic_opt->zero_grad();
+    const Losses losses =
+        model->ComputeLossesAndGradients(batch, state.generator, critic_batch ? &*critic_batch : nullptr);
     const int64_t step = state.step + 1;
     double planner_loss = losses.planner.item<double>();
     double critic_loss = losses.critic.item<double>();
     double invdyn_loss = losses.invdyn.item<double>();
-    at::Tensor total = losses.planner + losses.critic + losses.invdyn;  // disjoint parameters
-    double ranking_loss = 0.0;
-    if (ranking_critic) {
-      ranking_loss = losses.ranking_critic.item<double>();
-      total = total + losses.ranking_critic;
-      state.ranking_critic_opt->zero_grad();
-    }
-    state.planner_opt->zero_grad();
-    state.critic_opt->zero_grad();
-    state.invdyn_opt->zero_grad();
-    total.backward();
+    double ranking_loss = ranking_critic ? losses.ranking_critic.item<double>() : 0.0;
     if (averager) {
       // The inverse dynamics' loss is a mean over the rows with a successor: weigh by their count.
       const double successors = batch.has_next.sum().item<double>();
