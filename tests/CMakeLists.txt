@@ -78,6 +78,10 @@ target_link_libraries(rsd_distributed_baselines_test PRIVATE rsd::baselines)
 rsd_add_binary_test(rsd_train_threads_test TrainThreads 150 cli/train_threads_test.cc)
 target_link_libraries(rsd_train_threads_test PRIVATE rsd::agents)
 
+# `rsd collect` writes the same data under other kernel settings (cli/portable_kernels.h).
+rsd_add_binary_test(rsd_portable_collect_test PortableCollect 30 cli/portable_collect_test.cc)
+target_link_libraries(rsd_portable_collect_test PRIVATE rsd::data)
+
 # The offline baselines and their shared toolkit.
 rsd_add_test_binary(rsd_baselines_tests fast baselines/quantile_test.cc baselines/conservative_penalty_test.cc
                     baselines/baselines_test.cc baselines/diffusion_baselines_test.cc)

@@ -10,6 +10,7 @@
 #include "rsd/agents/behavior/collector.h"
 #include "rsd/agents/behavior/quality_datasets.h"
 #include "rsd/cli/commands.h"
+#include "rsd/cli/portable_kernels.h"
 #include "rsd/core/config.h"
 #include "rsd/core/error.h"
 #include "rsd/data/dataset_io.h"
@@ -29,6 +30,7 @@ struct CollectArgs {
   std::string model_xml;
   std::string save_behavior;
   bool train_behavior = false;
+  bool native_kernels = false;  // read by main() before parsing (portable_kernels.h)
   std::vector<std::string> sets;
 };
 
@@ -162,6 +164,7 @@ void RunCollect(const CollectArgs& args) {
   }
   dataset.metadata["collect_config"] = config.ResolvedToml();
   dataset.metadata["command"] = CommandLine();
+  dataset.metadata["collect_kernels"] = CollectKernelsDescription();
   data::SaveD4rl(dataset, args.out);
   std::cout << data::FormatSummary(data::Summarize(dataset), args.out);
 }
@@ -183,6 +186,9 @@ void RegisterCollectCommand(CLI::App& app, CommandRegistry& commands) {
                   "with --train-behavior: where to write the policies (default: behavior/ next to --out)");
   cmd->add_option("--model-xml", args->model_xml, "MJCF model with the robot's joint layout (MuJoCo envs)");
   cmd->add_option("--set", args->sets, "override section.key=value (repeatable)");
+  cmd->add_flag("--native-kernels", args->native_kernels,
+                "run the behaviour policy on this CPU's fastest kernels (the data then differs from other machines'; "
+                "default: kernels every AVX2 CPU has, so the same command writes the same data everywhere)");
   commands.Add(cmd, [args] { RunCollect(*args); });
 }
 

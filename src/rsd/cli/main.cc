@@ -7,10 +7,12 @@
 #include <exception>
 
 #include "rsd/cli/commands.h"
+#include "rsd/cli/portable_kernels.h"
 #include "rsd/core/error.h"
 #include "rsd/core/log.h"
 
 int main(int argc, char** argv) {
+  rsd::cli::RestartOnPortableKernelsIfCollecting(argc, argv);  // datasets with the same bits everywhere
   CLI::App app{"rsd: risk-sensitive offline RL with diffusion planning (RS-Diffuser)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("rsd ") + RSD_VERSION);
