@@ -396,6 +396,54 @@ TEST(RsDiffuserTraining, RankingCriticRanksAndChangesNothingElse) {
   EXPECT_TRUE(torch::allclose(a.quantiles, c.quantiles, 1e-3, 1e-3));
 }
 
+// model.critic_ema = true adds an average of the critic's weights and nothing else: the live
+// modules train to the same weights as without it (built last, updated beside the planner's EMA);
+// the average is not the last iterate, it survives the model file, and guidance reads it — the
+// guided plans differ from the plain model's, and the quantiles a plan reports are the average's,
+// on the fused and the LibTorch path alike.
+TEST(RsDiffuserTraining, CriticEmaGuidesAndChangesNothingElse) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(2, 20);
+  RsDiffuserOptions o = testing::SmallOptions(8);
+  TrainRsDiffuser(d, o, dir / "plain", false);
+  o.model.critic_ema = true;
+  TrainRsDiffuser(d, o, dir / "averaged", false);
+  RsDiffuser plain = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "plain"));
+  RsDiffuser averaged = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "averaged"));
+  ASSERT_TRUE(averaged.critic_ema());
+  EXPECT_FALSE(plain.critic_ema());
+  EXPECT_TRUE(averaged.options().critic_ema);
+  EXPECT_TRUE(SameParameters(*plain.planner_ema(), *averaged.planner_ema()));
+  EXPECT_TRUE(SameParameters(*plain.critic(), *averaged.critic()));
+  EXPECT_TRUE(SameParameters(*plain.invdyn().module(), *averaged.invdyn().module()));
+  EXPECT_FALSE(SameParameters(*averaged.critic(), *averaged.critic_ema())) << "the average is the last iterate";
+
+  PlanOptions p;
+  p.risk = "cvar:0.1";
+  p.sampler.guide_scale = 2.0;
+  PrepareToPlan({&plain, &averaged}, p, 3);
+  const at::Tensor obs = torch::zeros({3, 2});
+  const PlanResult rp = plain.Plan(obs), ra = averaged.Plan(obs);
+  EXPECT_FALSE(torch::equal(rp.plans, ra.plans)) << "guidance did not read the average";
+  const at::Tensor normalized = averaged.shape().normalizer.Normalize(ra.plans);
+  const at::Tensor t_min = torch::full({normalized.size(0)}, o.model.schedule.t_min, torch::kFloat32);
+  torch::NoGradGuard no_grad;
+  const at::Tensor by_average = averaged.critic_ema()->forward(normalized, t_min);
+  EXPECT_TRUE(torch::allclose(ra.quantiles, averaged.shape().return_scale.FromUnit(by_average), 1e-4, 1e-4));
+
+  averaged.SaveWeights(dir / "copy");
+  RsDiffuser copy = RsDiffuser::LoadWeights(dir / "copy");
+  RsDiffuser libtorch = RsDiffuser::LoadWeights(dir / "copy");
+  EXPECT_TRUE(SameParameters(*averaged.critic_ema(), *copy.critic_ema()));
+  PrepareToPlan({&averaged, &copy}, p, 7);
+  p.fused = false;
+  PrepareToPlan({&libtorch}, p, 7);
+  const PlanResult a = averaged.Plan(obs), b = copy.Plan(obs), c = libtorch.Plan(obs);
+  EXPECT_TRUE(torch::equal(a.plans, b.plans));
+  EXPECT_TRUE(torch::allclose(a.plans, c.plans, 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(a.quantiles, c.quantiles, 1e-3, 1e-3));
+}
+
 TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   testing::TempDir dir;
   RsDiffuserOptions o = testing::SmallOptions(2);

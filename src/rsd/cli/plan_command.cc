@@ -42,6 +42,7 @@ struct PlanArgs {
   std::string out;
   std::string score;
   uint64_t sample_seed = 0;
+  double noise_time = -1;  // with --score: noise the plans to this diffusion time first (< 0: clean)
 };
 
 std::vector<float> ParseState(const std::string& text, int expected) {
@@ -88,7 +89,9 @@ void RunPlan(const PlanArgs& args) {
   } else {
     RSD_CHECK(args.risk != "none", "--score ranks plans by a risk measure; give --risk (e.g. cvar:0.1)");
     result.plans = ReadPlansCsv(args.score, model.frames(), model.shape().obs_dim);
-    const at::Tensor unit = model.CriticQuantiles(model.shape().normalizer.Normalize(result.plans));
+    const at::Tensor normalized = model.shape().normalizer.Normalize(result.plans);
+    const at::Tensor unit = args.noise_time >= 0 ? model.NoisedCriticQuantiles(normalized, args.noise_time)
+                                                 : model.CriticQuantiles(normalized);
     result.quantiles = model.shape().return_scale.FromUnit(unit);
     result.rho = risk::ParseRisk(args.risk).Apply(result.quantiles);
   }
@@ -145,10 +148,14 @@ void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--sampler", args->sampler, "ddim or ddpm (default: the run's plan.sampler)");
   cmd->add_option("--sample-seed", args->sample_seed, "seed of the sampling noise")->default_val(0);
   cmd->add_option("--out", args->out, "write every plan to this CSV");
+  cmd->add_option("--noise-time", args->noise_time,
+                  "with --score: noise each plan to this diffusion time in [t_min, 1] (seeded by --sample-seed) and "
+                  "score it with the guiding critic at that time, as guidance reads it");
   commands.Add(cmd, [args, cmd] {
     args->scale_given = cmd->count("--scale") > 0;
     args->steps_given = cmd->count("--steps") > 0;
     args->sampler_given = cmd->count("--sampler") > 0;
+    RSD_CHECK(cmd->count("--noise-time") == 0 || !args->score.empty(), "--noise-time goes with --score FILE");
     RunPlan(*args);
   });
 }

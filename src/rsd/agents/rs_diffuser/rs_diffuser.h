@@ -100,6 +100,11 @@ class RsDiffuser : public Policy {
   // critic's when the model has one, else the guiding critic's. With a ranking model set, its
   // CriticQuantiles, brought to this model's unit scale.
   at::Tensor CriticQuantiles(const at::Tensor& normalized_plans);
+  // The guiding critic's unit-scale quantiles [B, N] of normalized clean plans noised to diffusion
+  // time t ∈ [t_min, 1] (x_t = α_t x + σ_t ε, frame 0 kept clean, ε from the inference seed): what
+  // guidance reads at that step, for checking the critic against the plans' known returns
+  // (`rsd plan --score F --noise-time T`).
+  at::Tensor NoisedCriticQuantiles(const at::Tensor& normalized_plans, double t);
 
   // Candidates (and the quantiles a plan reports) are scored by `ranker`'s critic instead of this
   // model's; guidance still uses this model's critic. Lets a critic that ranks clean plans well
@@ -110,6 +115,8 @@ class RsDiffuser : public Policy {
   // Modules, for optimizers and checkpoints.
   nn::DitDenoiser planner() const { return planner_; }
   nn::DitDenoiser planner_ema() const { return planner_ema_; }
+  // The critic's weight average (model.critic_ema), or null when the model has none.
+  critic::QuantileCritic critic_ema() const { return critic_ema_; }
   critic::QuantileCritic critic() const { return critic_; }
   critic::QuantileCritic ranking_critic() const { return ranking_critic_; }  // null unless "clean"
   dynamics::InverseDynamics& invdyn() const { return *invdyn_; }
@@ -127,6 +134,9 @@ class RsDiffuser : public Policy {
   diffusion::NoiseSchedule schedule_;
   nn::DitDenoiser planner_{nullptr};
   nn::DitDenoiser planner_ema_{nullptr};
+  critic::QuantileCritic critic_ema_{nullptr};  // model.critic_ema only
+  // What guidance, the reported quantiles and the guiding critic's ranking read.
+  critic::QuantileCritic GuidingCritic() const { return critic_ema_ ? critic_ema_ : critic_; }
   critic::QuantileCritic critic_{nullptr};
   critic::QuantileCritic ranking_critic_{nullptr};
   std::shared_ptr<dynamics::InverseDynamics> invdyn_;
