@@ -396,52 +396,31 @@ TEST(RsDiffuserTraining, RankingCriticRanksAndChangesNothingElse) {
   EXPECT_TRUE(torch::allclose(a.quantiles, c.quantiles, 1e-3, 1e-3));
 }
 
-// model.critic_ema = true adds an average of the critic's weights and nothing else: the live
-// modules train to the same weights as without it (built last, updated beside the planner's EMA);
-// the average is not the last iterate, it survives the model file, and guidance reads it — the
-// guided plans differ from the plain model's, and the quantiles a plan reports are the average's,
-// on the fused and the LibTorch path alike.
-TEST(RsDiffuserTraining, CriticEmaGuidesAndChangesNothingElse) {
+// `rsd plan --score --noise-time`: windows noised to time t and scored by the guiding critic at t.
+// Two sets of windows that share frame 0 (the condition) and differ in every later frame score
+// almost alike at t = 1 (x_1 keeps α(1) ≈ 0.007 of the plan) and far apart at t_min (the plans
+// themselves); a time outside [t_min, 1] is an error naming the range.
+TEST(RsDiffuserTraining, NoisedCriticQuantilesSeeLessOfThePlanAtHigherNoise) {
   testing::TempDir dir;
   const data::OfflineDataset d = testing::BranchDataset(2, 20);
-  RsDiffuserOptions o = testing::SmallOptions(8);
-  TrainRsDiffuser(d, o, dir / "plain", false);
-  o.model.critic_ema = true;
-  TrainRsDiffuser(d, o, dir / "averaged", false);
-  RsDiffuser plain = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "plain"));
-  RsDiffuser averaged = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "averaged"));
-  ASSERT_TRUE(averaged.critic_ema());
-  EXPECT_FALSE(plain.critic_ema());
-  EXPECT_TRUE(averaged.options().critic_ema);
-  EXPECT_TRUE(SameParameters(*plain.planner_ema(), *averaged.planner_ema()));
-  EXPECT_TRUE(SameParameters(*plain.critic(), *averaged.critic()));
-  EXPECT_TRUE(SameParameters(*plain.invdyn().module(), *averaged.invdyn().module()));
-  EXPECT_FALSE(SameParameters(*averaged.critic(), *averaged.critic_ema())) << "the average is the last iterate";
-
-  PlanOptions p;
-  p.risk = "cvar:0.1";
-  p.sampler.guide_scale = 2.0;
-  PrepareToPlan({&plain, &averaged}, p, 3);
-  const at::Tensor obs = torch::zeros({3, 2});
-  const PlanResult rp = plain.Plan(obs), ra = averaged.Plan(obs);
-  EXPECT_FALSE(torch::equal(rp.plans, ra.plans)) << "guidance did not read the average";
-  const at::Tensor normalized = averaged.shape().normalizer.Normalize(ra.plans);
-  const at::Tensor t_min = torch::full({normalized.size(0)}, o.model.schedule.t_min, torch::kFloat32);
-  torch::NoGradGuard no_grad;
-  const at::Tensor by_average = averaged.critic_ema()->forward(normalized, t_min);
-  EXPECT_TRUE(torch::allclose(ra.quantiles, averaged.shape().return_scale.FromUnit(by_average), 1e-4, 1e-4));
-
-  averaged.SaveWeights(dir / "copy");
-  RsDiffuser copy = RsDiffuser::LoadWeights(dir / "copy");
-  RsDiffuser libtorch = RsDiffuser::LoadWeights(dir / "copy");
-  EXPECT_TRUE(SameParameters(*averaged.critic_ema(), *copy.critic_ema()));
-  PrepareToPlan({&averaged, &copy}, p, 7);
-  p.fused = false;
-  PrepareToPlan({&libtorch}, p, 7);
-  const PlanResult a = averaged.Plan(obs), b = copy.Plan(obs), c = libtorch.Plan(obs);
-  EXPECT_TRUE(torch::equal(a.plans, b.plans));
-  EXPECT_TRUE(torch::allclose(a.plans, c.plans, 1e-4, 1e-4));
-  EXPECT_TRUE(torch::allclose(a.quantiles, c.quantiles, 1e-3, 1e-3));
+  const RsDiffuserOptions o = testing::SmallOptions(8);
+  TrainRsDiffuser(d, o, dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  const int64_t frames = o.model.horizon + 1;
+  at::Tensor a = torch::randn({16, frames, 2}, at::detail::createCPUGenerator(1), torch::kFloat32);
+  at::Tensor b = torch::randn({16, frames, 2}, at::detail::createCPUGenerator(2), torch::kFloat32);
+  b.select(1, 0).copy_(a.select(1, 0));
+  const auto gap = [&](double t) {
+    model.SetInferenceSeed(5);
+    const at::Tensor qa = model.NoisedCriticQuantiles(a, t);
+    model.SetInferenceSeed(5);
+    const at::Tensor qb = model.NoisedCriticQuantiles(b, t);
+    return (qa - qb).abs().mean().item<double>();
+  };
+  const double at_t_min = gap(o.model.schedule.t_min), at_one = gap(1.0);
+  EXPECT_GT(at_t_min, 10 * at_one) << "t_min " << at_t_min << ", t = 1 " << at_one;
+  RSD_EXPECT_ERROR(model.NoisedCriticQuantiles(a, 1.5), "[t_min");
+  RSD_EXPECT_ERROR(model.NoisedCriticQuantiles(a, 0.0), "[t_min");
 }
 
 TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {

@@ -76,7 +76,6 @@ void RunExport(const ExportArgs& args) {
     modules = {{"planner", model->planner().ptr()}, {"planner_ema", model->planner_ema().ptr()},
                {"critic", model->critic().ptr()}, {"invdyn", model->invdyn().module()}};
     if (!model->ranking_critic().is_empty()) modules.emplace_back("ranking_critic", model->ranking_critic().ptr());
-    if (!model->critic_ema().is_empty()) modules.emplace_back("critic_ema", model->critic_ema().ptr());
     architecture = nlohmann::json::parse(core::ReadFile(checkpoint / "model.json"));
   } else {
     agent = agents::offline::LoadOfflineAgent(checkpoint, config);

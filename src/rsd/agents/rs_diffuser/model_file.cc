@@ -26,7 +26,6 @@ nlohmann::json ModelOptionsToJson(const ModelOptions& o) {
           {"critic_risky_head", o.critic_risky_head},
           {"critic_input", o.critic_input},
           {"ranking_critic", o.ranking_critic},
-          {"critic_ema", o.critic_ema},
           {"quantiles", o.quantiles},
           {"monotone_quantiles", o.monotone_quantiles},
           {"kappa", o.kappa},
@@ -54,7 +53,6 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& j) {
   o.critic_risky_head = j.value("critic_risky_head", 0.0);
   o.critic_input = j.value("critic_input", std::string("noisy"));
   o.ranking_critic = j.value("ranking_critic", std::string("none"));
-  o.critic_ema = j.value("critic_ema", false);
   o.quantiles = j.at("quantiles");
   o.monotone_quantiles = j.at("monotone_quantiles");
   o.kappa = j.at("kappa");
@@ -123,7 +121,6 @@ void WriteModelFile(const std::filesystem::path& dir, const RsDiffuser& model) {
   SaveModule(archive, "planner_ema", *model.planner_ema());
   SaveModule(archive, "critic", *model.critic());
   if (model.ranking_critic()) SaveModule(archive, "ranking_critic", *model.ranking_critic());
-  if (model.critic_ema()) SaveModule(archive, "critic_ema", *model.critic_ema());
   SaveModule(archive, "invdyn", *model.invdyn().module());
   archive.write("normalizer", model.shape().normalizer.ToTensor());
   const std::filesystem::path weights = dir / "model.pt";
@@ -197,7 +194,6 @@ RsDiffuser ReadModelFile(const std::filesystem::path& dir) {
   LoadModule(archive, "planner_ema", *model.planner_ema(), dir / "model.pt");
   LoadModule(archive, "critic", *model.critic(), dir / "model.pt");
   if (model.ranking_critic()) LoadModule(archive, "ranking_critic", *model.ranking_critic(), dir / "model.pt");
-  if (model.critic_ema()) LoadModule(archive, "critic_ema", *model.critic_ema(), dir / "model.pt");
   LoadModule(archive, "invdyn", *model.invdyn().module(), dir / "model.pt");
   return model;
 }

@@ -23,7 +23,6 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   RSD_CHECK(m.ranking_critic == "none" || m.ranking_critic == "clean",
             "model.ranking_critic must be \"none\" (the guiding critic ranks, as in the paper) or \"clean\" "
             "(a second critic trained on clean plans ranks), got \"{}\"", m.ranking_critic);
-  m.critic_ema = c.GetBool("model.critic_ema", m.critic_ema);
   m.critic_risky_head = c.GetDouble("model.critic_risky_head", m.critic_risky_head);
   RSD_CHECK(m.critic_risky_head >= 0.0, "model.critic_risky_head is a loss weight (0 = off), got {}",
             m.critic_risky_head);

@@ -46,11 +46,6 @@ struct ModelOptions {
   // what `rsd eval --rank-with` needs two for (docs/results/pointmass_cpu.md, session 8).
   // "none" (the paper): the guiding critic ranks. Part of the model file.
   std::string ranking_critic = "none";
-  // Beyond the paper: guidance (and the quantiles a plan reports) read an exponential moving
-  // average of the critic's weights, updated beside the planner's EMA with train.ema_decay, instead
-  // of its last iterate. The last iterate's calibration on its own training windows swings between
-  // checkpoints (docs/results/baselines_cpu.md, session 25). Part of the model file.
-  bool critic_ema = false;
   dynamics::InverseDynamicsOptions invdyn;
   diffusion::ScheduleOptions schedule;
 };

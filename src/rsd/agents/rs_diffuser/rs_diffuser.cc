@@ -62,11 +62,6 @@ RsDiffuser::RsDiffuser(const ModelOptions& options, TaskShape shape, uint64_t se
     ranking.frame_flag_head = false;
     ranking_critic_ = critic::QuantileCritic(ranking);
   }
-  if (options.critic_ema) {  // after every module that draws its initial weights: a copy draws none that matter
-    critic_ema_ = critic::QuantileCritic(CriticOptions(options, shape_.obs_dim));
-    nn::CopyWeights(*critic_ema_, *critic_);
-    for (auto& p : critic_ema_->parameters()) p.requires_grad_(false);
-  }
   SetPlanOptions(plan_options_);
 }
 
@@ -136,7 +131,6 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
 
 void RsDiffuser::UpdateEma(double decay, int64_t step) {
   nn::UpdateEma(*planner_ema_, *planner_, decay, step);
-  if (critic_ema_) nn::UpdateEma(*critic_ema_, *critic_, decay, step);
 }
 
 void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
@@ -154,9 +148,7 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
   fused_critic_.reset();
   fused_ranking_critic_.reset();
   if (options.fused && nn::FusedDitDenoiser::Supported(*planner_ema_)) fused_planner_.emplace(*planner_ema_);
-  if (options.fused && critic::FusedQuantileCritic::Supported(*GuidingCritic())) {
-    fused_critic_.emplace(*GuidingCritic());
-  }
+  if (options.fused && critic::FusedQuantileCritic::Supported(*critic_)) fused_critic_.emplace(*critic_);
   if (options.fused && ranking_critic_ && critic::FusedQuantileCritic::Supported(*ranking_critic_)) {
     fused_ranking_critic_.emplace(*ranking_critic_);
   }
@@ -164,7 +156,7 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
     const risk::RiskMeasure measure = risk::ParseRisk(options.risk);
     std::optional<double> clean_time;
     if (options_.critic_input == "clean") clean_time = options_.schedule.t_min;
-    guide_.emplace(GuidingCritic(), measure, options.fused, clean_time);
+    guide_.emplace(critic_, measure, options.fused, clean_time);
     rank_measure_ = measure;
   } else {
     rank_measure_ = risk::RiskMeasure(risk::RiskKind::kMean, 0.0);
@@ -201,7 +193,7 @@ at::Tensor RsDiffuser::CriticQuantiles(const at::Tensor& normalized_plans) {
     return fused_ranking_critic_ ? fused_ranking_critic_->Quantiles(normalized_plans, t)
                                  : ranking_critic_->forward(normalized_plans, t);
   }
-  return fused_critic_ ? fused_critic_->Quantiles(normalized_plans, t) : GuidingCritic()->forward(normalized_plans, t);
+  return fused_critic_ ? fused_critic_->Quantiles(normalized_plans, t) : critic_->forward(normalized_plans, t);
 }
 
 at::Tensor RsDiffuser::NoisedCriticQuantiles(const at::Tensor& normalized_plans, double t) {
@@ -212,7 +204,7 @@ at::Tensor RsDiffuser::NoisedCriticQuantiles(const at::Tensor& normalized_plans,
   const at::Tensor x = diffusion::Inpaint(schedule_.Alpha(t) * normalized_plans + schedule_.Sigma(t) * noise,
                                           normalized_plans.select(1, 0));
   const at::Tensor times = torch::full({x.size(0)}, t, torch::kFloat32);
-  return fused_critic_ ? fused_critic_->Quantiles(x, times) : GuidingCritic()->forward(x, times);
+  return fused_critic_ ? fused_critic_->Quantiles(x, times) : critic_->forward(x, times);
 }
 
 PlanResult RsDiffuser::Plan(const at::Tensor& observations) {

@@ -115,8 +115,6 @@ class RsDiffuser : public Policy {
   // Modules, for optimizers and checkpoints.
   nn::DitDenoiser planner() const { return planner_; }
   nn::DitDenoiser planner_ema() const { return planner_ema_; }
-  // The critic's weight average (model.critic_ema), or null when the model has none.
-  critic::QuantileCritic critic_ema() const { return critic_ema_; }
   critic::QuantileCritic critic() const { return critic_; }
   critic::QuantileCritic ranking_critic() const { return ranking_critic_; }  // null unless "clean"
   dynamics::InverseDynamics& invdyn() const { return *invdyn_; }
@@ -134,9 +132,6 @@ class RsDiffuser : public Policy {
   diffusion::NoiseSchedule schedule_;
   nn::DitDenoiser planner_{nullptr};
   nn::DitDenoiser planner_ema_{nullptr};
-  critic::QuantileCritic critic_ema_{nullptr};  // model.critic_ema only
-  // What guidance, the reported quantiles and the guiding critic's ranking read.
-  critic::QuantileCritic GuidingCritic() const { return critic_ema_ ? critic_ema_ : critic_; }
   critic::QuantileCritic critic_{nullptr};
   critic::QuantileCritic ranking_critic_{nullptr};
   std::shared_ptr<dynamics::InverseDynamics> invdyn_;
