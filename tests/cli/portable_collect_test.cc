@@ -6,7 +6,8 @@
 // Properties:
 //   - the dataset collected under an environment that asks for other kernels (OpenBLAS's SSE3
 //     "Prescott" set, LibTorch's scalar code) has every array equal to the plain one's, and its
-//     metadata names the portable kernels;
+//     metadata names the portable kernels (that run also puts a global option, -v 1, before
+//     `collect`, as a user may);
 //   - the test can tell: with --native-kernels those settings do reach the behaviour SAC, and its
 //     data differ (SSE3 products round a·b + c twice where the FMA kernels round once).
 #include <cstdlib>
@@ -32,15 +33,17 @@ bool SameArrays(const data::OfflineDataset& a, const data::OfflineDataset& b) {
 
 class PortableCollect : public ::testing::Test {
  protected:
-  // The tiny recipe of CollectTinyPointMass, to `name`.h5, with `env` as the child's environment.
+  // The tiny recipe of CollectTinyPointMass, to `name`.h5; with `other_kernels`, under an
+  // environment that asks OpenBLAS and LibTorch for other kernels.
   fs::path Collect(const std::string& name, bool other_kernels, const std::string& extra = "") {
+    const std::string global = other_kernels ? "-v 1 " : "";
     if (other_kernels) {
       setenv("OPENBLAS_CORETYPE", "Prescott", 1);
       setenv("ATEN_CPU_CAPABILITY", "default", 1);
     }
     const fs::path out = dir_.path() / (name + ".h5");
     const fs::path log = dir_.path() / (name + ".log");
-    const int code = RunToEnd("collect --env risky-pointmass --out " + out.string() +
+    const int code = RunToEnd(global + "collect --env risky-pointmass --out " + out.string() +
                                   " --set collect.total_steps=400 --set collect.random_steps=200 --set sac.hidden=32"
                                   " --set sac.batch=32 " + extra,
                               log);

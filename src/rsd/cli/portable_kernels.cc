@@ -16,9 +16,15 @@ namespace {
 // Set in the restarted process, so that it does not restart again.
 constexpr const char* kMarker = "RSD_PORTABLE_KERNELS";
 
+// Whether the subcommand is `collect` (the first argument that is neither an option nor the value
+// of main()'s -v / --verbosity) and --native-kernels is absent.
 bool Collecting(int argc, char** argv) {
-  if (argc < 2 || std::strcmp(argv[1], "collect") != 0) return false;
-  for (int i = 2; i < argc; ++i) {
+  int i = 1;
+  for (; i < argc && argv[i][0] == '-'; ++i) {
+    if (std::strcmp(argv[i], "-v") == 0 || std::strcmp(argv[i], "--verbosity") == 0) ++i;  // its value
+  }
+  if (i >= argc || std::strcmp(argv[i], "collect") != 0) return false;
+  for (++i; i < argc; ++i) {
     if (std::strcmp(argv[i], "--native-kernels") == 0) return false;
   }
   return true;
