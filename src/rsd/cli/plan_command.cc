@@ -38,11 +38,11 @@ struct PlanArgs {
   int count = 64;
   int steps = 20;
   std::string sampler = "ddim";
-  bool scale_given = false, steps_given = false, sampler_given = false;
+  bool scale_given = false, steps_given = false, sampler_given = false, noise_time_given = false;
   std::string out;
   std::string score;
   uint64_t sample_seed = 0;
-  double noise_time = -1;  // with --score: noise the plans to this diffusion time first (< 0: clean)
+  double noise_time = 0;  // with --score and noise_time_given: noise the plans to this diffusion time first
 };
 
 std::vector<float> ParseState(const std::string& text, int expected) {
@@ -90,7 +90,7 @@ void RunPlan(const PlanArgs& args) {
     RSD_CHECK(args.risk != "none", "--score ranks plans by a risk measure; give --risk (e.g. cvar:0.1)");
     result.plans = ReadPlansCsv(args.score, model.frames(), model.shape().obs_dim);
     const at::Tensor normalized = model.shape().normalizer.Normalize(result.plans);
-    const at::Tensor unit = args.noise_time >= 0 ? model.NoisedCriticQuantiles(normalized, args.noise_time)
+    const at::Tensor unit = args.noise_time_given ? model.NoisedCriticQuantiles(normalized, args.noise_time)
                                                  : model.CriticQuantiles(normalized);
     result.quantiles = model.shape().return_scale.FromUnit(unit);
     result.rho = risk::ParseRisk(args.risk).Apply(result.quantiles);
@@ -155,7 +155,8 @@ void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
     args->scale_given = cmd->count("--scale") > 0;
     args->steps_given = cmd->count("--steps") > 0;
     args->sampler_given = cmd->count("--sampler") > 0;
-    RSD_CHECK(cmd->count("--noise-time") == 0 || !args->score.empty(), "--noise-time goes with --score FILE");
+    args->noise_time_given = cmd->count("--noise-time") > 0;
+    RSD_CHECK(!args->noise_time_given || !args->score.empty(), "--noise-time goes with --score FILE");
     RunPlan(*args);
   });
 }

@@ -21,10 +21,13 @@ NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at
   out.t = nn::RandRows({b}, generator, rows) * (1.0 - t_min) + t_min;
   out.noise = nn::RandnRows({b, plan.size(1), plan.size(2)}, generator, rows);
   out.noise.select(1, 0).zero_();
-  const at::Tensor alpha_bar = schedule.AlphaBar(out.t).view({b, 1, 1});
-  out.x_t = alpha_bar.sqrt() * plan + (1 - alpha_bar).sqrt() * out.noise;
-  out.x_t = Inpaint(out.x_t, plan.select(1, 0));
+  out.x_t = NoiseTo(schedule, plan, out.t, out.noise);
   return out;
+}
+
+at::Tensor NoiseTo(const NoiseSchedule& schedule, const at::Tensor& plan, const at::Tensor& t, const at::Tensor& noise) {
+  const at::Tensor alpha_bar = schedule.AlphaBar(t).view({plan.size(0), 1, 1});
+  return Inpaint(alpha_bar.sqrt() * plan + (1 - alpha_bar).sqrt() * noise, plan.select(1, 0));
 }
 
 at::Tensor MaskedEpsilonLoss(const at::Tensor& predicted, const at::Tensor& noise,

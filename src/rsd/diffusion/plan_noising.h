@@ -25,6 +25,10 @@ struct NoisedPlans {
 NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator,
                        const core::RowSlice& rows = {});
 
+// x_t = α(t)·plan + σ(t)·noise with frame 0 held at the plan's clean state: the forward process at
+// given times t [B] and noise [B, H+1, D] (NoisePlans draws both; `rsd plan --noise-time` fixes t).
+at::Tensor NoiseTo(const NoiseSchedule& schedule, const at::Tensor& plan, const at::Tensor& t, const at::Tensor& noise);
+
 // Replaces frame 0 of x [B, H+1, D] with `state` [B, D] (returns a new tensor).
 at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state);
 

@@ -201,9 +201,8 @@ at::Tensor RsDiffuser::NoisedCriticQuantiles(const at::Tensor& normalized_plans,
             options_.schedule.t_min, t);
   torch::NoGradGuard no_grad;
   const at::Tensor noise = torch::randn(normalized_plans.sizes(), inference_generator_, torch::kFloat32);
-  const at::Tensor x = diffusion::Inpaint(schedule_.Alpha(t) * normalized_plans + schedule_.Sigma(t) * noise,
-                                          normalized_plans.select(1, 0));
-  const at::Tensor times = torch::full({x.size(0)}, t, torch::kFloat32);
+  const at::Tensor times = torch::full({normalized_plans.size(0)}, t, torch::kFloat32);
+  const at::Tensor x = diffusion::NoiseTo(schedule_, normalized_plans, times, noise);
   return fused_critic_ ? fused_critic_->Quantiles(x, times) : critic_->forward(x, times);
 }
 
