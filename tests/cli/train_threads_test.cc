@@ -67,6 +67,9 @@ INSTANTIATE_TEST_SUITE_P(
         // critic's half also draws noise (the diffusion decoder) and learns on its own batch.
         Case{"rs_diffuser_own_critic_batch", "rs-diffuser", "pointmass_cpu.toml", "model.pt",
              "--set model.invdyn_kind=diffusion --set train.critic_risky_fraction=0.3"},
+        // The default splits each step's rows into two groups (train.row_groups = 2); one group is
+        // the whole batch in one pass, with the planner's and the critic's halves side by side.
+        Case{"rs_diffuser_one_row_group", "rs-diffuser", "pointmass_cpu.toml", "model.pt", "--set train.row_groups=1"},
         Case{"cql", "cql", "baselines/cql_pointmass_cpu.toml", "agent.pt", "--set cql.auto_alpha=true"},
         Case{"codac", "codac", "baselines/codac_pointmass_cpu.toml", "agent.pt", "--set codac.critic=iqn"},
         Case{"oraac", "oraac", "baselines/oraac_pointmass_cpu.toml", "agent.pt", ""},

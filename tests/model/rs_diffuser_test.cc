@@ -287,7 +287,10 @@ TEST(RsDiffuserTraining, CleanCriticWithRiskyHeadRoundTripsAndBothKernelPathsAgr
   const at::Tensor obs = torch::zeros({3, 2});
   const PlanResult ra = a.Plan(obs), rb = b.Plan(obs), rc = c.Plan(obs);
   EXPECT_TRUE(torch::equal(ra.plans, rb.plans));
-  EXPECT_TRUE(torch::allclose(ra.plans, rc.plans, 1e-4, 1e-4));
+  // The two paths round differently (~1e-6 per product) and 20 guided steps at scale 3, through the
+  // clean critic's Jacobian, amplify it: up to 2e-4 has been seen, depending on the trained weights.
+  // 1e-3 still separates agreement from a wrong path, whose plans differ by the samples' own O(1) spread.
+  EXPECT_TRUE(torch::allclose(ra.plans, rc.plans, 1e-3, 1e-3)) << (ra.plans - rc.plans).abs().amax({1, 2});
 }
 
 // The auxiliary head learns which frames are risky: after 300 steps its cross-entropy on clean
@@ -421,6 +424,77 @@ TEST(RsDiffuserTraining, NoisedCriticQuantilesSeeLessOfThePlanAtHigherNoise) {
   EXPECT_GT(at_t_min, 10 * at_one) << "t_min " << at_t_min << ", t = 1 " << at_one;
   RSD_EXPECT_ERROR(model.NoisedCriticQuantiles(a, 1.5), "[t_min");
   RSD_EXPECT_ERROR(model.NoisedCriticQuantiles(a, 0.0), "[t_min");
+}
+
+// train.row_groups splits a step's rows into groups computed apart (one thread each) and combines
+// their gradients with the weights of each loss's mean. Property: for every parameter the combined
+// gradient is the whole batch's gradient up to float rounding, and the generator ends where the
+// one-group step leaves it — with groups of unequal size, the rows without a successor (which the
+// inverse dynamics' mean skips) all in the first group, the diffusion decoder drawing inside its
+// half, a ranking critic, and the critic on a batch of its own. Weighing the inverse dynamics by
+// rows instead of successors, or drawing a group's noise for its own rows only, fails it.
+TEST(RsDiffuserTraining, RowGroupsGiveTheWholeBatchGradient) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(2, 20);
+  RsDiffuserOptions o = testing::SmallOptions(1);
+  o.model.invdyn.kind = "diffusion";
+  o.model.ranking_critic = "clean";
+  TrainRsDiffuser(d, o, dir / "run", false);
+  RsDiffuser model = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "run"));
+  std::vector<double> returns(d.size());
+  for (size_t i = 0; i < returns.size(); ++i) returns[i] = std::sin(0.37 * static_cast<double>(i));
+  data::WindowSampler sampler(d, testing::kBranchLength, returns, model.shape().normalizer, 0);
+  std::vector<int64_t> all(d.size());
+  for (int64_t t = 0; t < d.size(); ++t) all[t] = t;
+  const data::PlanBatch every = sampler.Gather(all);
+  std::vector<int64_t> rows;  // 6 windows without a successor first (in the first group), then others: 37 rows
+  for (int64_t t = 0; t < d.size() && rows.size() < 6; ++t) {
+    if (every.has_next[t].item<float>() == 0.0F) rows.push_back(t);
+  }
+  ASSERT_EQ(rows.size(), 6U);
+  for (int64_t t = 0; static_cast<int64_t>(rows.size()) < 37; t = (t + 7) % d.size()) {
+    if (every.has_next[t].item<float>() != 0.0F) rows.push_back(t);
+  }
+  const data::PlanBatch batch = sampler.Gather(rows);
+  std::vector<int64_t> critic_rows(rows.rbegin(), rows.rend());
+  const data::PlanBatch critic_batch = sampler.Gather(critic_rows);
+
+  std::vector<at::Tensor> params = model.planner()->parameters();
+  const std::vector<std::shared_ptr<torch::nn::Module>> modules = {model.critic().ptr(), model.invdyn().module(),
+                                                                    model.ranking_critic().ptr()};
+  for (const auto& module : modules) {
+    for (const at::Tensor& p : module->parameters()) params.push_back(p);
+  }
+  for (const bool own_critic_batch : {false, true}) {
+    const auto step = [&](int groups, std::vector<at::Tensor>& grads, double& next_draw) {
+      for (at::Tensor& p : params) p.mutable_grad() = at::Tensor();
+      at::Generator generator = at::detail::createCPUGenerator(11);
+      const Losses l = model.ComputeLossesAndGradients(batch, generator, own_critic_batch ? &critic_batch : nullptr,
+                                                       groups);
+      grads.clear();
+      for (const at::Tensor& p : params) grads.push_back(p.grad().defined() ? p.grad().clone() : at::zeros_like(p));
+      next_draw = torch::rand({1}, generator).item<double>();
+      return std::vector<double>{l.planner.item<double>(), l.critic.item<double>(), l.invdyn.item<double>(),
+                                 l.ranking_critic.item<double>()};
+    };
+    std::vector<at::Tensor> whole, grouped;
+    double whole_next = 0, grouped_next = 0;
+    const std::vector<double> whole_losses = step(1, whole, whole_next);
+    const std::vector<double> grouped_losses = step(3, grouped, grouped_next);
+    EXPECT_EQ(whole_next, grouped_next) << "the generator must end where the one-group step leaves it";
+    for (size_t i = 0; i < whole_losses.size(); ++i) {
+      EXPECT_NEAR(grouped_losses[i], whole_losses[i], 1e-5 * std::max(1.0, std::abs(whole_losses[i]))) << "loss " << i;
+    }
+    int nonzero = 0;
+    for (size_t i = 0; i < params.size(); ++i) {
+      const double norm = whole[i].norm().item<double>();
+      const double error = (grouped[i] - whole[i]).norm().item<double>();
+      if (norm > 0) ++nonzero;
+      EXPECT_LE(error, 1e-4 * norm + 1e-9) << "parameter " << i << " (own critic batch " << own_critic_batch
+                                           << "): |Δg| " << error << " against |g| " << norm;
+    }
+    EXPECT_GT(nonzero, static_cast<int>(params.size()) / 2);
+  }
 }
 
 TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {

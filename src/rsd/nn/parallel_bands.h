@@ -6,6 +6,7 @@
 //   ForBands(rows, ProductFlops(rows, k, n), [&](int64_t first, int64_t count) { … });  // products
 //   ForRows(rows, width, [&](int64_t begin, int64_t end) { … });                       // elementwise
 //   SideBySide([&] { planner_step(); }, [&] { critic_step(); });                        // two tasks
+//   ForEachTask(groups, [&](int64_t g) { group_step(g); });                             // n tasks
 #pragma once
 
 #include <ATen/Parallel.h>
@@ -54,24 +55,31 @@ void ForRows(int64_t rows, int64_t width, const F& f) {
   at::parallel_for(0, rows, grain, f);
 }
 
-// first() and second() at the same time, one intra-op thread each, when the pool has two or more
-// threads and this is not already a parallel region; otherwise first() then second() on this thread.
-// The two must not write anything the other reads (a training step's planner and critic: disjoint
-// parameters, the noise drawn before). Inside them ForBands and ForRows stay on their own thread (a
+// task(i) for i in [0, tasks), one intra-op thread each when the pool has that many threads and
+// this is not already a parallel region (fewer threads: the pool's split; inside a parallel region:
+// in order on this thread). The tasks must not write anything another reads (a training step's
+// planner and critic: disjoint parameters, the noise drawn before; or row groups of one batch, each
+// with its own generator and gradients). Inside them ForBands and ForRows stay on their own thread (a
 // parallel region does not nest), and so do LibTorch's operations. Autograd's grad mode is
 // thread-local and the pool does not carry it, so each task runs under the caller's. An exception in
-// either reaches the caller (after both have ended).
+// any reaches the caller (after all have ended).
+template <typename Task>
+void ForEachTask(int64_t tasks, const Task& task) {
+  const bool grad_enabled = c10::GradMode::is_enabled();
+  at::parallel_for(0, tasks, 1, [&](int64_t begin, int64_t end) {
+    c10::AutoGradMode grad_mode(grad_enabled);
+    for (int64_t i = begin; i < end; ++i) task(i);
+  });
+}
+
+// first() and second() as two tasks of ForEachTask.
 template <typename First, typename Second>
 void SideBySide(const First& first, const Second& second) {
-  const bool grad_enabled = c10::GradMode::is_enabled();
-  at::parallel_for(0, 2, 1, [&](int64_t begin, int64_t end) {
-    c10::AutoGradMode grad_mode(grad_enabled);
-    for (int64_t task = begin; task < end; ++task) {
-      if (task == 0) {
-        first();
-      } else {
-        second();
-      }
+  ForEachTask(2, [&](int64_t i) {
+    if (i == 0) {
+      first();
+    } else {
+      second();
     }
   });
 }

@@ -50,6 +50,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   t.grad_clip = c.GetDouble("train.grad_clip", t.grad_clip);
   t.seed = static_cast<uint64_t>(c.GetInt("train.seed", static_cast<int64_t>(t.seed)));
   t.threads = static_cast<int>(c.GetInt("train.threads", t.threads));
+  t.row_groups = static_cast<int>(c.GetInt("train.row_groups", t.row_groups));
   t.products = c.GetString("train.products", t.products);
   (void)nn::ParseProducts(t.products, "train.products");  // a name check only: the CPU is checked at training
   t.resample_penalties = c.GetBool("train.resample_penalties", t.resample_penalties);
@@ -80,6 +81,9 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   RSD_CHECK(t.checkpoint_every >= 1, "train.checkpoint_every must be positive, got {}", t.checkpoint_every);
   RSD_CHECK(t.threads >= 0, "train.threads must be 0 (every core this process may use) or a positive count, got {}",
             t.threads);
+  RSD_CHECK(t.row_groups >= 1 && t.row_groups <= t.batch,
+            "train.row_groups must lie in [1, train.batch = {}] (2 balances a step over two cores; 1 is the "
+            "arithmetic of runs before session 26), got {}", t.batch, t.row_groups);
   RSD_CHECK(std::isnan(t.penalty_probability) || (t.penalty_probability >= 0 && t.penalty_probability <= 1),
             "train.penalty_probability must lie in [0, 1], got {}", t.penalty_probability);
   RSD_CHECK(p.candidates >= 1, "plan.candidates must be at least 1, got {}", p.candidates);

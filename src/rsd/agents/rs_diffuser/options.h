@@ -60,6 +60,10 @@ struct TrainOptions {
   double grad_clip = 0.0;    // 0: off
   uint64_t seed = 0;
   int threads = 0;           // intra-op threads (LibTorch); 0: every core this process may use
+  // Row groups a step's batch is split into, one intra-op thread each (RsDiffuser::
+  // ComputeLossesAndGradients): the step's work balanced over two cores, the same bits at any
+  // thread count. 1: the whole batch in one pass, the arithmetic of runs before session 26.
+  int row_groups = 2;
   // Precision of the training products (nn/packed_linear.h): "fp32", or "bf16" (AMX-BF16 CPUs only:
   // BF16 operands, FP32 sums, for the DiT layers' products). A speed option: it changes results by
   // rounding (docs/results/speed_cpu.md, "The training step: fused operations and AMX-BF16").

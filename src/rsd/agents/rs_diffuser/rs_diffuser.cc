@@ -73,8 +73,17 @@ at::Tensor RsDiffuser::RawActions(const at::Tensor& unit) const {
   return (unit + 1.0) * 0.5 * (shape_.act_high - shape_.act_low) + shape_.act_low;
 }
 
-Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
-                                             const data::PlanBatch* critic_batch) {
+std::vector<at::Tensor> RsDiffuser::CriticHalfParameters() const {
+  std::vector<at::Tensor> params = critic_->parameters();
+  for (const at::Tensor& p : invdyn_->module()->parameters()) params.push_back(p);
+  if (ranking_critic_) {
+    for (const at::Tensor& p : ranking_critic_->parameters()) params.push_back(p);
+  }
+  return params;
+}
+
+Losses RsDiffuser::GroupLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
+                                           const data::PlanBatch* critic_batch, std::vector<at::Tensor>* grads) {
   Losses losses;
   // The noise first, on this thread and in a fixed order (planner's, then the critic's own batch's),
   // so that the draws do not depend on how the two halves below are scheduled. Only the inverse
@@ -98,9 +107,21 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
   // gradient (the critic reads the noised plans detached), so their forward and backward passes run
   // side by side on two intra-op threads. Each parameter's gradient is computed exactly as one
   // backward of the summed losses computes it, so the bits do not depend on the thread count.
+  // `grads` (sized by the caller) gets the planner's gradients first, then the critic half's.
+  const auto Differentiate = [](const at::Tensor& loss, const std::vector<at::Tensor>& params,
+                                std::vector<at::Tensor>* grads, size_t first) {
+    if (grads == nullptr) {
+      loss.backward();
+      return;
+    }
+    const std::vector<at::Tensor> g = torch::autograd::grad({loss}, params, /*grad_outputs=*/{},
+                                                            /*retain_graph=*/false, /*create_graph=*/false,
+                                                            /*allow_unused=*/true);
+    std::copy(g.begin(), g.end(), grads->begin() + static_cast<std::ptrdiff_t>(first));
+  };
   const auto planner_half = [&] {
     losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
-    losses.planner.backward();
+    Differentiate(losses.planner, planner_->parameters(), grads, 0);
   };
   const auto critic_half = [&] {
     // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
@@ -123,9 +144,90 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
                                                         shape_.return_scale.ToUnit(cb.returns), options_.kappa);
       total = total + losses.ranking_critic;
     }
-    total.backward();
+    Differentiate(total, CriticHalfParameters(), grads, planner_->parameters().size());
   };
   nn::SideBySide(planner_half, critic_half);
+  return losses;
+}
+
+Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
+                                             const data::PlanBatch* critic_batch, int row_groups) {
+  const int64_t b = batch.plan.size(0);
+  RSD_CHECK(row_groups >= 1 && row_groups <= b,
+            "train.row_groups must lie in [1, the batch's {} rows{}], got {}; lower it or raise train.batch", b,
+            batch.slice.total > 0 ? " on this process" : "", row_groups);
+  if (row_groups == 1) return GroupLossesAndGradients(batch, generator, critic_batch, nullptr);
+
+  // Row groups: each computes what a data-parallel rank computes for its share of the batch (the
+  // random numbers of every row drawn, its own kept: core/row_slice.h), from the same generator
+  // state — group 0 on `generator`, which so ends where the one-group step leaves it, the others on
+  // copies. The groups run on one intra-op thread each and return their gradients instead of
+  // accumulating them, so none writes what another reads.
+  std::vector<data::PlanBatch> groups;
+  std::vector<data::PlanBatch> critic_groups;
+  std::vector<at::Generator> generators;
+  for (int g = 0; g < row_groups; ++g) {
+    const int64_t first = b * g / row_groups, rows = b * (g + 1) / row_groups - first;
+    groups.push_back(batch.Rows(first, rows));
+    if (critic_batch != nullptr) critic_groups.push_back(critic_batch->Rows(first, rows));
+    generators.push_back(g == 0 ? generator : generator.clone());
+  }
+  const std::vector<at::Tensor> planner_params = planner_->parameters();
+  const std::vector<at::Tensor> critic_half_params = CriticHalfParameters();
+  const size_t n_planner = planner_params.size();
+  std::vector<std::vector<at::Tensor>> grads(row_groups,
+                                             std::vector<at::Tensor>(n_planner + critic_half_params.size()));
+  std::vector<Losses> group_losses(row_groups);
+  nn::ForEachTask(row_groups, [&](int64_t g) {
+    group_losses[g] = GroupLossesAndGradients(groups[g], generators[g], critic_batch ? &critic_groups[g] : nullptr,
+                                              &grads[g]);
+  });
+
+  // Every loss is a mean over the group's rows, the inverse dynamics' over its rows with a successor
+  // (eq. 5's mask): weigh each group's share by its count, as the whole batch's mean does.
+  std::vector<double> row_weight(row_groups), successor_weight(row_groups, 0.0);
+  double successors = 0.0;
+  for (int g = 0; g < row_groups; ++g) {
+    row_weight[g] = static_cast<double>(groups[g].plan.size(0)) / static_cast<double>(b);
+    successor_weight[g] = groups[g].has_next.sum().item<double>();
+    successors += successor_weight[g];
+  }
+  for (double& w : successor_weight) w = successors > 0.0 ? w / successors : 0.0;
+  const size_t n_invdyn = invdyn_->module()->parameters().size();
+  const size_t n_critic = critic_->parameters().size();
+  const auto weight_of = [&](size_t param, int g) {
+    const bool invdyn = param >= n_planner + n_critic && param < n_planner + n_critic + n_invdyn;
+    return invdyn ? successor_weight[g] : row_weight[g];
+  };
+  std::vector<at::Tensor> params = planner_params;
+  params.insert(params.end(), critic_half_params.begin(), critic_half_params.end());
+  for (size_t i = 0; i < params.size(); ++i) {
+    at::Tensor sum;
+    for (int g = 0; g < row_groups; ++g) {
+      const double w = weight_of(i, g);
+      if (!grads[g][i].defined() || w == 0.0) continue;
+      at::Tensor term = grads[g][i] * w;
+      sum = sum.defined() ? sum.add_(term) : term;
+    }
+    if (!sum.defined()) continue;
+    at::Tensor& grad = params[i].mutable_grad();
+    grad = grad.defined() ? grad.add_(sum) : sum;
+  }
+  const auto combine = [&](at::Tensor Losses::*loss, const std::vector<double>& weights) {
+    at::Tensor sum;
+    for (int g = 0; g < row_groups; ++g) {
+      const at::Tensor& part = group_losses[g].*loss;
+      if (!part.defined()) return at::Tensor();
+      sum = sum.defined() ? sum + part.detach() * weights[g] : part.detach() * weights[g];
+    }
+    return sum;
+  };
+  Losses losses;
+  losses.planner = combine(&Losses::planner, row_weight);
+  losses.critic = combine(&Losses::critic, row_weight);
+  losses.critic_flags = combine(&Losses::critic_flags, row_weight);
+  losses.invdyn = combine(&Losses::invdyn, successor_weight);
+  losses.ranking_critic = combine(&Losses::ranking_critic, row_weight);
   return losses;
 }
 

@@ -82,8 +82,13 @@ class RsDiffuser : public Policy {
   // learns on that batch (noised on its own) instead: the trainer passes one that over-represents
   // the windows touching risky rows (train.critic_risky_fraction). With two or more intra-op
   // threads the planner's half and the critic's run side by side (the same bits as one thread).
+  // With `row_groups` > 1 (train.row_groups) the rows are split into that many near-equal groups,
+  // each computed as a data-parallel rank computes its share (every row's random numbers drawn, its
+  // own rows kept), one intra-op thread each; their gradients are combined with the weights of the
+  // losses' means, which gives the whole batch's gradient up to float rounding and the same bits at
+  // any thread count. The returned losses are then detached.
   Losses ComputeLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
-                                   const data::PlanBatch* critic_batch = nullptr);
+                                   const data::PlanBatch* critic_batch = nullptr, int row_groups = 1);
   // The EMA copy of the planner follows the live one (DESIGN: decay 0.9999).
   void UpdateEma(double decay, int64_t step);
 
@@ -124,6 +129,12 @@ class RsDiffuser : public Policy {
   static RsDiffuser LoadWeights(const std::filesystem::path& dir);
 
  private:
+  // One row group's losses, their gradients accumulated into .grad (grads == nullptr) or returned in
+  // `grads` (planner parameters, then CriticHalfParameters()).
+  Losses GroupLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
+                                 const data::PlanBatch* critic_batch, std::vector<at::Tensor>* grads);
+  // The critic's, the inverse dynamics' and the ranking critic's parameters, in that order.
+  std::vector<at::Tensor> CriticHalfParameters() const;
   at::Tensor UnitActions(const at::Tensor& raw) const;
   at::Tensor RawActions(const at::Tensor& unit) const;
 

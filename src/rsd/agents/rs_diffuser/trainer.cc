@@ -325,7 +325,8 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
     state.invdyn_opt->zero_grad();
     if (ranking_critic) state.ranking_critic_opt->zero_grad();
     const Losses losses =
-        model->ComputeLossesAndGradients(batch, state.generator, critic_batch ? &*critic_batch : nullptr);
+        model->ComputeLossesAndGradients(batch, state.generator, critic_batch ? &*critic_batch : nullptr,
+                                         to.row_groups);
     const int64_t step = state.step + 1;
     double planner_loss = losses.planner.item<double>();
     double critic_loss = losses.critic.item<double>();
