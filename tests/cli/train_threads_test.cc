@@ -80,6 +80,36 @@ INSTANTIATE_TEST_SUITE_P(
 
 class TrainThreadsDefault : public testing::TinyPointMassSuite<> {};
 
+// A run whose saved config predates train.row_groups (its line removed here, as runs before
+// session 26 were written) resumes with one group, so that its resumed steps are the bytes of an
+// uninterrupted one-group run; the default of 2 would give other bytes (checked too).
+TEST_F(TrainThreadsDefault, ARunSavedBeforeRowGroupsResumesWithOneGroup) {
+  const std::string base = "train --data " + (data_dir() / "pm.h5").string() +
+                           " --config " RSD_SOURCE_DIR "/configs/pointmass_cpu.toml --set train.checkpoint_every=2"
+                           " --set train.threads=1 --set train.log_every=2";
+  const auto run = [&](const std::string& name, const std::string& extra) {
+    const fs::path log = data_dir() / (name + ".log");
+    EXPECT_EQ(RunToEnd(base + " --out " + (data_dir() / name).string() + " " + extra, log), 0) << core::ReadFile(log);
+    return core::ReadFile(log);
+  };
+  run("straight", "--set train.steps=4 --set train.row_groups=1");
+  run("two_groups", "--set train.steps=4");
+  run("old", "--set train.steps=2 --set train.row_groups=1");
+  const fs::path saved = data_dir() / "old" / "config.toml";
+  std::string config = core::ReadFile(saved);
+  const size_t line = config.find("row_groups = 1\n");
+  ASSERT_NE(line, std::string::npos) << config;
+  config.erase(line, std::string("row_groups = 1\n").size());
+  core::WriteFileAtomic(saved, config);
+  const std::string resumed = run("old", "--resume --set train.steps=4");
+  EXPECT_NE(resumed.find("predates train.row_groups"), std::string::npos) << resumed;
+  const auto weights = [&](const std::string& name) {
+    return core::ReadFile(agents::LatestCheckpoint(agents::SeedDir(data_dir() / name, 0)) / "model.pt");
+  };
+  EXPECT_TRUE(weights("old") == weights("straight")) << "the resumed one-group run left the one-group weights";
+  EXPECT_FALSE(weights("two_groups") == weights("straight")) << "two groups should round differently";
+}
+
 // train.threads = 0 (the presets' value): every core this process may use — OMP_NUM_THREADS here,
 // set to 2 for the children (ctest runs each test with 1) — for one seed, half of them for each of
 // two seeds side by side. Thread counts above the machine's cores only oversubscribe it.

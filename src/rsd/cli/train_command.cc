@@ -227,6 +227,14 @@ void RunTrain(const TrainArgs& args) {
     RunTrainBaseline(args, algo, config, dataset);
     return;
   }
+  // A run saved before train.row_groups existed (session 26) computed every step as one group; a
+  // resumed one keeps that arithmetic unless told otherwise, so its steps continue bit for bit.
+  if (args.resume && fs::exists(saved_config) && !config.Has("train.row_groups") &&
+      !core::Config::FromFile(saved_config).Has("train.row_groups")) {
+    config.Override("train.row_groups=1");
+    spdlog::info("{} predates train.row_groups: resuming with train.row_groups = 1, the arithmetic it was "
+                 "trained with", saved_config.string());
+  }
   agents::RsDiffuserOptions options = agents::ReadRsDiffuserOptions(config);
   config.CheckAllUsed();
 
