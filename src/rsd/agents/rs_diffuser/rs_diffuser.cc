@@ -170,7 +170,15 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
     const int64_t first = b * g / row_groups, rows = b * (g + 1) / row_groups - first;
     groups.push_back(batch.Rows(first, rows));
     if (critic_batch != nullptr) critic_groups.push_back(critic_batch->Rows(first, rows));
-    generators.push_back(g == 0 ? generator : generator.clone());
+    if (g == 0) {
+      generators.push_back(generator);
+    } else {
+      // A copy of the generator's state (mt19937 and the cached normal): LibTorch 1.13's
+      // Generator::clone() leaks the clone (one reference too many), so set_state instead.
+      at::Generator copy = at::detail::createCPUGenerator();
+      copy.set_state(generator.get_state());
+      generators.push_back(copy);
+    }
   }
   const std::vector<at::Tensor> planner_params = planner_->parameters();
   const std::vector<at::Tensor> critic_half_params = CriticHalfParameters();
