@@ -83,7 +83,7 @@ std::vector<at::Tensor> RsDiffuser::CriticHalfParameters() const {
 }
 
 Losses RsDiffuser::GroupLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
-                                           const data::PlanBatch* critic_batch, std::vector<at::Tensor>* grads) {
+                                           const data::PlanBatch* critic_batch, GroupGradients* into) {
   Losses losses;
   // The noise first, on this thread and in a fixed order (planner's, then the critic's own batch's),
   // so that the draws do not depend on how the two halves below are scheduled. Only the inverse
@@ -107,21 +107,19 @@ Losses RsDiffuser::GroupLossesAndGradients(const data::PlanBatch& batch, at::Gen
   // gradient (the critic reads the noised plans detached), so their forward and backward passes run
   // side by side on two intra-op threads. Each parameter's gradient is computed exactly as one
   // backward of the summed losses computes it, so the bits do not depend on the thread count.
-  // `grads` (sized by the caller) gets the planner's gradients first, then the critic half's.
-  const auto Differentiate = [](const at::Tensor& loss, const std::vector<at::Tensor>& params,
-                                std::vector<at::Tensor>* grads, size_t first) {
+  // With `into`, each half returns its gradients instead (torch::autograd::grad).
+  const auto differentiate = [](const at::Tensor& loss, const std::vector<at::Tensor>* params,
+                                std::vector<at::Tensor>* grads) {
     if (grads == nullptr) {
       loss.backward();
       return;
     }
-    const std::vector<at::Tensor> g = torch::autograd::grad({loss}, params, /*grad_outputs=*/{},
-                                                            /*retain_graph=*/false, /*create_graph=*/false,
-                                                            /*allow_unused=*/true);
-    std::copy(g.begin(), g.end(), grads->begin() + static_cast<std::ptrdiff_t>(first));
+    *grads = torch::autograd::grad({loss}, *params, /*grad_outputs=*/{}, /*retain_graph=*/false,
+                                   /*create_graph=*/false, /*allow_unused=*/true);
   };
   const auto planner_half = [&] {
     losses.planner = diffusion::MaskedEpsilonLoss(planner_->forward(noised.x_t, noised.t), noised.noise);
-    Differentiate(losses.planner, planner_->parameters(), grads, 0);
+    differentiate(losses.planner, into ? into->planner_params : nullptr, into ? &into->planner : nullptr);
   };
   const auto critic_half = [&] {
     // Critic targets: Monte Carlo returns in the unit scale [−1, 1] (DESIGN; stored with the model).
@@ -144,7 +142,7 @@ Losses RsDiffuser::GroupLossesAndGradients(const data::PlanBatch& batch, at::Gen
                                                         shape_.return_scale.ToUnit(cb.returns), options_.kappa);
       total = total + losses.ranking_critic;
     }
-    Differentiate(total, CriticHalfParameters(), grads, planner_->parameters().size());
+    differentiate(total, into ? into->critic_half_params : nullptr, into ? &into->critic_half : nullptr);
   };
   nn::SideBySide(planner_half, critic_half);
   return losses;
@@ -182,9 +180,7 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
   }
   const std::vector<at::Tensor> planner_params = planner_->parameters();
   const std::vector<at::Tensor> critic_half_params = CriticHalfParameters();
-  const size_t n_planner = planner_params.size();
-  std::vector<std::vector<at::Tensor>> grads(row_groups,
-                                             std::vector<at::Tensor>(n_planner + critic_half_params.size()));
+  std::vector<GroupGradients> grads(row_groups, GroupGradients{&planner_params, &critic_half_params, {}, {}});
   std::vector<Losses> group_losses(row_groups);
   nn::ForEachTask(row_groups, [&](int64_t g) {
     group_losses[g] = GroupLossesAndGradients(groups[g], generators[g], critic_batch ? &critic_groups[g] : nullptr,
@@ -201,25 +197,29 @@ Losses RsDiffuser::ComputeLossesAndGradients(const data::PlanBatch& batch, at::G
     successors += successor_weight[g];
   }
   for (double& w : successor_weight) w = successors > 0.0 ? w / successors : 0.0;
-  const size_t n_invdyn = invdyn_->module()->parameters().size();
-  const size_t n_critic = critic_->parameters().size();
-  const auto weight_of = [&](size_t param, int g) {
-    const bool invdyn = param >= n_planner + n_critic && param < n_planner + n_critic + n_invdyn;
-    return invdyn ? successor_weight[g] : row_weight[g];
-  };
-  std::vector<at::Tensor> params = planner_params;
-  params.insert(params.end(), critic_half_params.begin(), critic_half_params.end());
-  for (size_t i = 0; i < params.size(); ++i) {
+  // Σ_g w_g·grad_g in group order, accumulated into the parameter's .grad.
+  const auto accumulate = [&](const at::Tensor& param, const auto& grad_of, const std::vector<double>& weights) {
     at::Tensor sum;
     for (int g = 0; g < row_groups; ++g) {
-      const double w = weight_of(i, g);
-      if (!grads[g][i].defined() || w == 0.0) continue;
-      at::Tensor term = grads[g][i] * w;
+      const at::Tensor& part = grad_of(g);
+      if (!part.defined() || weights[g] == 0.0) continue;
+      at::Tensor term = part * weights[g];
       sum = sum.defined() ? sum.add_(term) : term;
     }
-    if (!sum.defined()) continue;
-    at::Tensor& grad = params[i].mutable_grad();
+    if (!sum.defined()) return;
+    at::Tensor& grad = param.mutable_grad();
     grad = grad.defined() ? grad.add_(sum) : sum;
+  };
+  for (size_t i = 0; i < planner_params.size(); ++i) {
+    accumulate(planner_params[i], [&](int g) -> const at::Tensor& { return grads[g].planner[i]; }, row_weight);
+  }
+  // CriticHalfParameters() order: the critic's, the inverse dynamics', the ranking critic's.
+  const size_t invdyn_first = critic_->parameters().size();
+  const size_t invdyn_end = invdyn_first + invdyn_->module()->parameters().size();
+  for (size_t i = 0; i < critic_half_params.size(); ++i) {
+    const bool invdyn = i >= invdyn_first && i < invdyn_end;
+    accumulate(critic_half_params[i], [&](int g) -> const at::Tensor& { return grads[g].critic_half[i]; },
+               invdyn ? successor_weight : row_weight);
   }
   const auto combine = [&](at::Tensor Losses::*loss, const std::vector<double>& weights) {
     at::Tensor sum;

@@ -129,10 +129,16 @@ class RsDiffuser : public Policy {
   static RsDiffuser LoadWeights(const std::filesystem::path& dir);
 
  private:
-  // One row group's losses, their gradients accumulated into .grad (grads == nullptr) or returned in
-  // `grads` (planner parameters, then CriticHalfParameters()).
+  // A row group's gradients, returned instead of accumulated into .grad: one per parameter of
+  // `planner_params` and of `critic_half_params` (CriticHalfParameters()), undefined where unused.
+  struct GroupGradients {
+    const std::vector<at::Tensor>* planner_params = nullptr;
+    const std::vector<at::Tensor>* critic_half_params = nullptr;
+    std::vector<at::Tensor> planner, critic_half;
+  };
+  // One row group's losses, their gradients accumulated into .grad (into == nullptr) or returned.
   Losses GroupLossesAndGradients(const data::PlanBatch& batch, at::Generator& generator,
-                                 const data::PlanBatch* critic_batch, std::vector<at::Tensor>* grads);
+                                 const data::PlanBatch* critic_batch, GroupGradients* into);
   // The critic's, the inverse dynamics' and the ranking critic's parameters, in that order.
   std::vector<at::Tensor> CriticHalfParameters() const;
   at::Tensor UnitActions(const at::Tensor& raw) const;
