@@ -1,7 +1,8 @@
 // `rsd bench`: times the hot paths in-process on fixed shapes (warm-up, then the median of several
 // repetitions) and prints one JSON line, so figures compare across versions and implementations.
 //   --what train   one planner update: DiT d_model 256, 2 blocks, 8 heads, H = 32 (33 frames),
-//                  ε-loss with frame 0 inpainted, Adam                          → train_step_ms
+//                  ε-loss with frame 0 inpainted, Adam; the batch's rows in --row-groups groups
+//                  side by side, as `rsd train` steps (train.row_groups)      → train_step_ms
 //   --what critic  one quantile-critic update, same trunk, 32 quantiles, Huber → critic_step_ms
 //   --what plan    one guided decision: DDIM 20 steps, CVaR_0.1 gradient each step, --plans P → plan_ms
 //   --what eval    100 Risky PointMass episodes with batched planning           → decisions_per_s
@@ -23,6 +24,7 @@
 #include "rsd/agents/rs_diffuser/rs_diffuser.h"
 #include "rsd/cli/commands.h"
 #include "rsd/nn/packed_linear.h"
+#include "rsd/nn/parallel_bands.h"
 #include "rsd/core/error.h"
 #include "rsd/core/machine.h"
 #include "rsd/critic/quantile_critic.h"
@@ -52,6 +54,7 @@ struct BenchArgs {
   int depth = 2;
   int heads = 8;
   int horizon = 32;
+  int row_groups = 2;  // train: the trainer's default (TrainOptions::row_groups)
   std::string env = "risky-hopper";
   int copies = 16;
 };
@@ -181,6 +184,8 @@ nlohmann::json BenchEnv(const BenchArgs& a) {
 nlohmann::json RunBench(const BenchArgs& a) {
   if (a.what == "env") return BenchEnv(a);
   nn::ConfigureRuntime(a.threads);
+  RSD_CHECK(a.row_groups >= 1, "--row-groups {} is not a group count; use 1 (the whole batch at once) or more",
+            a.row_groups);
   RSD_CHECK(a.kernels == "fused" || a.kernels == "fused-avx2" || a.kernels == "libtorch",
             "--kernels '{}' is unknown; use fused, fused-avx2 or libtorch", a.kernels);
   if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
@@ -204,16 +209,41 @@ nlohmann::json RunBench(const BenchArgs& a) {
     nn::DitDenoiser planner(Dit(a));
     torch::optim::Adam adam(planner->parameters(), torch::optim::AdamOptions(3e-4));
     const at::Tensor plans = torch::randn({a.batch, a.horizon + 1, a.obs_dim});
+    const std::vector<at::Tensor> params = planner->parameters();
+    const int64_t groups = std::clamp<int64_t>(a.row_groups, 1, a.batch);
     const double ms = MedianMs(a.warmup, a.repeats, [&] {
       const diffusion::NoisedPlans n = diffusion::NoisePlans(schedule, plans, gen);
-      const at::Tensor loss = diffusion::MaskedEpsilonLoss(planner->forward(n.x_t, n.t), n.noise);
       adam.zero_grad();
-      loss.backward();
+      if (groups == 1) {
+        diffusion::MaskedEpsilonLoss(planner->forward(n.x_t, n.t), n.noise).backward();
+      } else {
+        // As the trainer's row groups (docs/ARCHITECTURE.md, "Row groups"): each group's mean loss
+        // differentiated on its own thread, the gradients weighted by the group's share of the rows.
+        std::vector<std::vector<at::Tensor>> grads(groups);
+        std::vector<double> share(groups);
+        nn::ForEachTask(groups, [&](int64_t g) {
+          const int64_t first = g * a.batch / groups, count = (g + 1) * a.batch / groups - first;
+          const at::Tensor loss = diffusion::MaskedEpsilonLoss(
+              planner->forward(n.x_t.narrow(0, first, count), n.t.narrow(0, first, count)),
+              n.noise.narrow(0, first, count));
+          grads[g] = torch::autograd::grad({loss}, params, {}, false, false, /*allow_unused=*/true);
+          share[g] = static_cast<double>(count) / a.batch;
+        });
+        for (size_t i = 0; i < params.size(); ++i) {
+          at::Tensor sum;
+          for (int64_t g = 0; g < groups; ++g) {
+            if (!grads[g][i].defined()) continue;
+            sum = sum.defined() ? sum.add_(grads[g][i] * share[g]) : grads[g][i] * share[g];
+          }
+          if (sum.defined()) params[i].mutable_grad() = sum;
+        }
+      }
       adam.step();
     });
     out["batch"] = a.batch;
     out["kernels"] = a.kernels;
     out["products"] = a.products;
+    out["row_groups"] = groups;
     out["train_step_ms"] = ms;
     AddRates(out, 3.0 * DitForwardFlops(Dit(a), a.batch), ms, a);  // forward + 2× backward
   } else if (a.what == "critic") {
@@ -305,6 +335,9 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--depth", a->depth, "DiT blocks")->default_val(2);
   cmd->add_option("--heads", a->heads, "attention heads")->default_val(8);
   cmd->add_option("--horizon", a->horizon, "plan horizon H")->default_val(32);
+  cmd->add_option("--row-groups", a->row_groups,
+                  "train: the batch's rows in this many groups, one thread each (default 2, as rsd train)")
+      ->default_val(2);
   commands.Add(cmd, [a] { std::cout << RunBench(*a).dump() << "\n"; });
 }
 
