@@ -25,7 +25,7 @@ target_link_libraries(rsd_test_support INTERFACE rsd::core rsd::risk rsd::data)
 target_include_directories(rsd_test_support INTERFACE ${PROJECT_SOURCE_DIR}/tests)
 
 rsd_add_test_binary(rsd_foundation_tests fast
-  core/config_test.cc core/rng_test.cc core/atomic_file_test.cc
+  core/config_test.cc core/rng_test.cc core/atomic_file_test.cc core/machine_test.cc
   risk/risk_measure_test.cc risk/return_metrics_test.cc
   data/hdf5_io_test.cc data/minari_io_test.cc data/returns_test.cc data/window_sampler_test.cc
   data/normalizer_test.cc data/relabel_test.cc data/penalty_resampling_test.cc)

@@ -7,25 +7,44 @@
 namespace rsd::core {
 namespace {
 
-// The value of the first /proc/cpuinfo line starting with `key`, or "".
-std::string CpuInfoField(const std::string& key) {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind(key, 0) == 0) {
-      const size_t colon = line.find(':');
-      if (colon != std::string::npos) return colon + 2 <= line.size() ? line.substr(colon + 2) : "";
-    }
+// The value of the first line of `cpuinfo` whose field name (before the colon, without the
+// padding) is exactly `key` — so "model" does not match "model name" — or "".
+std::string FieldOf(const std::string& cpuinfo, const std::string& key) {
+  std::istringstream in(cpuinfo);
+  for (std::string line; std::getline(in, line);) {
+    const size_t colon = line.find(':');
+    if (colon == std::string::npos) continue;
+    std::string field = line.substr(0, colon);
+    field.erase(field.find_last_not_of(" \t") + 1);  // npos + 1 = 0: all padding
+    if (field != key) continue;
+    const size_t value = line.find_first_not_of(" \t", colon + 1);
+    return value == std::string::npos ? "" : line.substr(value);
   }
   return "";
 }
 
+std::string ProcCpuinfo() {
+  std::ifstream in("/proc/cpuinfo");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string CpuInfoField(const std::string& key) { return FieldOf(ProcCpuinfo(), key); }
+
 }  // namespace
 
-std::string CpuModel() {
-  const std::string model = CpuInfoField("model name");
-  return model.empty() ? "unknown" : model;
+std::string CpuModelFrom(const std::string& cpuinfo) {
+  std::string model = FieldOf(cpuinfo, "model name");
+  if (model.empty()) model = "unknown";
+  // Virtual machines often report a bare "AMD EPYC": the family and model tell Zen 2 (23/49) from
+  // Zen 3 (25/1), whose timings differ, so every JSON that carries a timing names them.
+  const std::string family = FieldOf(cpuinfo, "cpu family"), number = FieldOf(cpuinfo, "model");
+  if (!family.empty() && !number.empty()) model += " (family " + family + ", model " + number + ")";
+  return model;
 }
+
+std::string CpuModel() { return CpuModelFrom(ProcCpuinfo()); }
 
 std::vector<std::string> CpuVectorFeatures() {
   std::istringstream flags(CpuInfoField("flags"));
