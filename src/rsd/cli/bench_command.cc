@@ -219,21 +219,21 @@ nlohmann::json RunBench(const BenchArgs& a) {
       } else {
         // As the trainer's row groups (docs/ARCHITECTURE.md, "Row groups"): each group's mean loss
         // differentiated on its own thread, the gradients weighted by the group's share of the rows.
+        const auto first_row = [&](int64_t g) { return g * a.batch / groups; };
         std::vector<std::vector<at::Tensor>> grads(groups);
-        std::vector<double> share(groups);
         nn::ForEachTask(groups, [&](int64_t g) {
-          const int64_t first = g * a.batch / groups, count = (g + 1) * a.batch / groups - first;
+          const int64_t first = first_row(g), count = first_row(g + 1) - first;
           const at::Tensor loss = diffusion::MaskedEpsilonLoss(
               planner->forward(n.x_t.narrow(0, first, count), n.t.narrow(0, first, count)),
               n.noise.narrow(0, first, count));
           grads[g] = torch::autograd::grad({loss}, params, {}, false, false, /*allow_unused=*/true);
-          share[g] = static_cast<double>(count) / a.batch;
         });
         for (size_t i = 0; i < params.size(); ++i) {
           at::Tensor sum;
           for (int64_t g = 0; g < groups; ++g) {
             if (!grads[g][i].defined()) continue;
-            sum = sum.defined() ? sum.add_(grads[g][i] * share[g]) : grads[g][i] * share[g];
+            const at::Tensor term = grads[g][i] * (static_cast<double>(first_row(g + 1) - first_row(g)) / a.batch);
+            sum = sum.defined() ? sum.add_(term) : term;
           }
           if (sum.defined()) params[i].mutable_grad() = sum;
         }
