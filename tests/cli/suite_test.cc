@@ -8,7 +8,10 @@
 //     and std over the cells' own evaluation files;
 //   - a rerun recomputes nothing; a half-trained cell resumes and ends with the same evaluation as
 //     an uninterrupted one; a second runner on the same folder is refused; a SIGKILLed runner leaves
-//     no child process behind; a failing cell is reported with its log while the others finish.
+//     no child process behind; a failing cell is reported with its log while the others finish;
+//   - `rsd suite export` copies the finished cells' records without weights or logs, and the
+//     exported folder tabulates to the same rows; exports merge (finished cells kept), and a folder
+//     of another suite file is refused without a write.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -219,6 +222,29 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   EXPECT_NE(md.find("## Learning curves: pointmass-buffer"), std::string::npos) << md;
   EXPECT_EQ(tables.at("rows").at(0).at("curve").at(0).at("seeds").get<int>(), 2);
 
+  // Exported without weights (the records a docs folder commits), the folder tabulates to the same
+  // rows, learning curves included; a second export copies nothing; a removed cell is copied back.
+  const fs::path e = dir / "exported";
+  ASSERT_EQ(RunRsd("suite export " + a.string() + " " + e.string(), dir / "e.log"), 0) << core::ReadFile(dir / "e.log");
+  EXPECT_NE(core::ReadFile(dir / "e.log").find("4 cells copied, 0 already there"), std::string::npos)
+      << core::ReadFile(dir / "e.log");
+  for (const auto& entry : fs::recursive_directory_iterator(e)) {
+    const std::string name = entry.path().filename().string();
+    EXPECT_NE(entry.path().extension(), ".pt") << entry.path();
+    EXPECT_NE(name.rfind("seed_", 0), 0U) << entry.path();
+    EXPECT_NE(entry.path().extension(), ".log") << entry.path();
+  }
+  EXPECT_TRUE(fs::exists(e / "presets"));
+  EXPECT_EQ(ReadJson(e / "tables.json").at("rows"), tables.at("rows"));
+  ASSERT_EQ(RunRsd("suite export " + a.string() + " " + e.string(), dir / "e2.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "e2.log").find("0 cells copied, 4 already there"), std::string::npos)
+      << core::ReadFile(dir / "e2.log");
+  fs::remove_all(e / "cells/pointmass-buffer/cql/s1");
+  ASSERT_EQ(RunRsd("suite export " + a.string() + " " + e.string(), dir / "e3.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "e3.log").find("1 cells copied, 3 already there"), std::string::npos)
+      << core::ReadFile(dir / "e3.log");
+  EXPECT_EQ(ReadJson(e / "tables.json").at("rows"), tables.at("rows"));
+
   // A rerun finds everything finished and touches no cell.
   const std::string cell_before = core::ReadFile(a / "cells/pointmass-buffer/cql/s1/cell.json");
   const std::string log_before = core::ReadFile(a / "cells/pointmass-buffer/cql/s1/train.log");
@@ -247,6 +273,14 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
     eb.erase("seconds");
     EXPECT_EQ(ea, eb) << cell;
   }
+  // Another suite file's cells do not merge into the export, and the refusal writes nothing.
+  const fs::path exported_cell = e / "cells/pointmass-buffer/cql/s0/cell.json";
+  const std::string tables_before = core::ReadFile(e / "tables.json"), cell_json_before = core::ReadFile(exported_cell);
+  EXPECT_NE(RunRsd("suite export " + b.string() + " " + e.string(), dir / "e4.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "e4.log").find("different suite files"), std::string::npos)
+      << core::ReadFile(dir / "e4.log");
+  EXPECT_EQ(core::ReadFile(e / "tables.json"), tables_before);
+  EXPECT_EQ(core::ReadFile(exported_cell), cell_json_before);
 }
 
 TEST(SuiteRun, SecondRunnerIsRefusedKilledRunnerLeavesNoChildFailuresAreReported) {

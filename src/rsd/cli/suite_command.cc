@@ -1,11 +1,12 @@
-// `rsd suite run FILE --out DIR` and `rsd suite report DIR`: the paper's comparison from one file
-// (rsd/suite/: the format, the runner, the tables).
+// `rsd suite run FILE --out DIR`, `rsd suite report DIR` and `rsd suite export FROM TO`: the
+// paper's comparison from one file (rsd/suite/: the format, the runner, the tables, the records).
 #include <fmt/format.h>
 
 #include <iostream>
 
 #include "rsd/cli/commands.h"
 #include "rsd/core/error.h"
+#include "rsd/suite/suite_export.h"
 #include "rsd/suite/suite_report.h"
 #include "rsd/suite/suite_runner.h"
 
@@ -84,6 +85,20 @@ void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands) {
     std::cout << fmt::format("{} of {} cells finished\ntables: {}\n       {}\n       {}\n", files.cells_found,
                              files.cells_total, files.markdown.string(), files.json.string(), files.csv.string());
     for (const auto& p : files.plots) std::cout << "plot:  " << p.string() << "\n";
+  });
+
+  auto from = std::make_shared<std::string>(), to = std::make_shared<std::string>();
+  CLI::App* exp = suite->add_subcommand(
+      "export", "Copy a results folder's finished cells without their weights (JSON records, presets) into another "
+                "folder, merging, and tabulate there: what to commit beside a table, or continue from elsewhere");
+  exp->add_option("from", *from, "results folder that `rsd suite run` or `rsd suite export` wrote")->required();
+  exp->add_option("to", *to, "folder to copy into (created; cells already finished there are kept)")->required();
+  commands.Add(exp, [from, to] {
+    const suite::SuiteExportSummary s = suite::ExportSuite(*from, *to);
+    std::cout << fmt::format("{} cells copied, {} already there (kept), {} not finished in {}\n{} of {} cells "
+                             "finished in {}\ntables: {}\n",
+                             s.copied, s.kept, s.unfinished, *from, s.report.cells_found, s.report.cells_total, *to,
+                             s.report.markdown.string());
   });
 }
 

@@ -8,7 +8,6 @@
 #include <optional>
 #include <set>
 
-#include "rsd/agents/checkpoint_layout.h"
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
 #include "rsd/eval/paper_tables.h"
@@ -57,6 +56,28 @@ std::string Minus(std::string text) {
 
 std::string Spread(double mean, double std, int digits) {
   return Minus(fmt::format("{:.{}f}", mean, digits)) + fmt::format(" ± {:.{}f}", std, digits);
+}
+
+// Mean ± std over seeds; one seed has no spread: its value alone, not "± 0".
+std::string OverSeeds(const std::vector<double>& values, int digits) {
+  if (values.size() < 2) return Minus(fmt::format("{:.{}f}", risk::Mean(values), digits));
+  return Spread(risk::Mean(values), risk::StdDev(values), digits);
+}
+
+// The checkpoints evaluated into <eval>/step_<8 digits>/, in ascending order.
+std::vector<int64_t> EvaluatedCheckpoints(const fs::path& eval_dir) {
+  std::vector<int64_t> steps;
+  if (!fs::is_directory(eval_dir)) return steps;
+  for (const auto& entry : fs::directory_iterator(eval_dir)) {
+    const std::string name = entry.path().filename().string();
+    if (!entry.is_directory() || name.size() != 13 || name.rfind("step_", 0) != 0 ||
+        name.find_first_not_of("0123456789", 5) != std::string::npos) {
+      continue;
+    }
+    steps.push_back(std::stoll(name.substr(5)));
+  }
+  std::sort(steps.begin(), steps.end());
+  return steps;
 }
 
 // Which of two values wins a column: higher returns, fewer violations.
@@ -149,9 +170,11 @@ class Report {
         row.blas_kernel = e.value("blas_kernel", "");
         row.cpu = cell.value("cpu", "");
         row.options = e.value("options", nlohmann::json::array());
-        const std::vector<int64_t> saved = agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed));
+        // The runner evaluated the checkpoint nearest each fraction, so the nearest evaluated one is
+        // it: read from eval/ alone, the curve needs no weights (an exported folder has none).
+        const std::vector<int64_t> evaluated = EvaluatedCheckpoints(dir / "eval");
         for (size_t k = 0; k < spec_.protocol.curve.size(); ++k) {
-          const int64_t step = NearestCheckpoint(saved, spec_.protocol.curve[k], c.steps);
+          const int64_t step = NearestCheckpoint(evaluated, spec_.protocol.curve[k], c.steps);
           const fs::path point = dir / "eval" / fmt::format("step_{:08d}", step) / (eval::RiskFileStem(risk) + ".json");
           if (step < 0 || !fs::exists(point)) continue;
           const nlohmann::json pm = nlohmann::json::parse(core::ReadFile(point)).at("per_seed").at(0);
@@ -368,11 +391,11 @@ class Report {
               continue;
             }
             const auto& v = point->second;
-            body += fmt::format("| {} / {} ({}) ", Spread(risk::Mean(v.at("cvar_0.1")), risk::StdDev(v.at("cvar_0.1")), digits),
-                                Spread(risk::Mean(v.at("mean")), risk::StdDev(v.at("mean")), digits), v.at("mean").size());
+            body += fmt::format("| {} / {} ({}) ", OverSeeds(v.at("cvar_0.1"), digits), OverSeeds(v.at("mean"), digits),
+                                v.at("mean").size());
           }
-          body += fmt::format("| {} / {} ({}) |\n", Spread(r->Mean("cvar_0.1"), r->Std("cvar_0.1"), digits),
-                              Spread(r->Mean("mean"), r->Std("mean"), digits), r->seeds.size());
+          body += fmt::format("| {} / {} ({}) |\n", OverSeeds(r->values.at("cvar_0.1"), digits),
+                              OverSeeds(r->values.at("mean"), digits), r->seeds.size());
         }
         if (body.empty()) continue;
         md += fmt::format("## Learning curves: {} (CVaR_0.1 / mean, seeds in brackets)\n\n", dataset);

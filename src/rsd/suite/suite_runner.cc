@@ -1,8 +1,6 @@
 #include "rsd/suite/suite_runner.h"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/file.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -23,6 +21,7 @@
 #include "rsd/core/child_process.h"
 #include "rsd/core/error.h"
 #include "rsd/core/machine.h"
+#include "rsd/suite/suite_lock.h"
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
@@ -81,26 +80,6 @@ std::string Duration(double seconds) {
   if (s >= 60) return fmt::format("{}m{:02d}s", s / 60, s % 60);
   return fmt::format("{}s", s);
 }
-
-// Holds an exclusive lock on <out>/suite.lock while alive: a second runner gets a clear error.
-class SuiteLock {
- public:
-  explicit SuiteLock(const fs::path& out) {
-    core::CreateDirectories(out);
-    const fs::path path = out / "suite.lock";
-    fd_ = open(path.c_str(), O_RDWR | O_CREAT, 0644);
-    RSD_CHECK(fd_ >= 0, "cannot open {}", path.string());
-    RSD_CHECK(flock(fd_, LOCK_EX | LOCK_NB) == 0,
-              "another `rsd suite run` is working in {} (it holds {}); wait for it or stop it first", out.string(),
-              path.string());
-  }
-  ~SuiteLock() { close(fd_); }
-  SuiteLock(const SuiteLock&) = delete;
-  SuiteLock& operator=(const SuiteLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 class Runner {
  public:
