@@ -11,7 +11,8 @@
 //     no child process behind; a failing cell is reported with its log while the others finish;
 //   - `rsd suite export` copies the finished cells' records without weights or logs, and the
 //     exported folder tabulates to the same rows; exports merge (finished cells kept), and a folder
-//     of another suite file is refused without a write.
+//     of another suite file is refused without a write;
+//   - a selection (--methods, --seeds) runs only its cells into the whole suite's folder.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -358,6 +359,51 @@ train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
   EXPECT_NE(log.find(preset.string() + " changed since this suite first ran"), std::string::npos) << log;
   EXPECT_TRUE(fs::exists(out / "cells/pointmass-buffer/cql/s1/cell.json")) << log;
   EXPECT_NE(core::ReadFile(out / "cells/pointmass-buffer/cql/s1/train.log").find(copy.string()), std::string::npos);
+}
+
+// `--methods` / `--seeds` run a part of the suite into the whole suite's folder: only the selected
+// cells are trained, every preset is frozen (the other cells' too, for the run that does them), the
+// report counts the whole suite, and a later run without a selection does only what is left. A
+// name the suite does not have is refused, listing the names it has, before the folder is made.
+TEST(SuiteRun, ASelectionRunsOnlyItsCellsAndTheRestLater) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
+  core::WriteFileAtomic(dir / "two.toml", fmt::format(R"(
+[suite]
+seeds = [0, 1]
+[protocol]
+episodes = 2
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 2
+data = {{ buffer = "{}" }}
+[methods.cql]
+config = "{}/configs/baselines/cql_{{task}}_cpu.toml"
+train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
+[methods.owcpg]
+config = "{}/configs/baselines/owcpg_{{task}}_cpu.toml"
+train_set = ["owcpg.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
+)", (dir / "pm.h5").string(), RSD_SOURCE_DIR, RSD_SOURCE_DIR));
+  const fs::path out = dir / "out";
+  const std::string run = "suite run " + (dir / "two.toml").string() + " --out " + out.string();
+  ASSERT_EQ(RunRsd(run + " --methods owcpg --seeds 1", dir / "r1.log"), 0) << core::ReadFile(dir / "r1.log");
+  EXPECT_TRUE(fs::exists(out / "cells/pointmass-buffer/owcpg/s1/cell.json")) << core::ReadFile(dir / "r1.log");
+  for (const char* other : {"cql/s0", "cql/s1", "owcpg/s0"}) {
+    EXPECT_FALSE(fs::exists(out / "cells/pointmass-buffer" / other)) << other;
+  }
+  EXPECT_TRUE(fs::exists(out / ("presets" + std::string(RSD_SOURCE_DIR) + "/configs/baselines/cql_pointmass_cpu.toml")));
+  EXPECT_NE(core::ReadFile(out / "tables.md").find("1 of 4 cells finished"), std::string::npos);
+
+  ASSERT_EQ(RunRsd(run, dir / "r2.log"), 0) << core::ReadFile(dir / "r2.log");
+  EXPECT_NE(core::ReadFile(dir / "r2.log").find("4 of 4 cells done (3 this run)"), std::string::npos)
+      << core::ReadFile(dir / "r2.log");
+
+  const fs::path fresh = dir / "fresh";
+  EXPECT_NE(RunRsd("suite run " + (dir / "two.toml").string() + " --out " + fresh.string() + " --methods cqll",
+                   dir / "r3.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "r3.log").find("--methods cqll: the suite has no such method; it has: cql, owcpg"),
+            std::string::npos) << core::ReadFile(dir / "r3.log");
+  EXPECT_FALSE(fs::exists(fresh));
 }
 
 }  // namespace

@@ -22,6 +22,7 @@ struct SuiteArgs {
   std::string rsd;
   bool dry_run = false;
   double progress_seconds = 60;
+  suite::CellSelection selection;
 };
 
 // What a run would do, without doing it: every dataset and cell with its state.
@@ -30,7 +31,7 @@ void PrintPlan(const SuiteArgs& args) {
   for (const suite::SuiteDataset& d : suite::SuiteDatasets(spec, args.out)) {
     std::cout << fmt::format("dataset {:<24} {:<8} {}\n", d.id, fs::exists(d.path) ? "ready" : "collect", d.path.string());
   }
-  for (const suite::SuiteCell& c : suite::SuiteCells(spec)) {
+  for (const suite::SuiteCell& c : suite::SelectCells(spec, args.selection)) {
     const fs::path dir = suite::CellDir(args.out, c);
     const char* state = suite::CellFinished(args.out, c)  ? "done"
                         : fs::exists(dir / "train.json") ? "eval"
@@ -51,6 +52,7 @@ void RunSuiteCommand(const SuiteArgs& args) {
   options.jobs = args.jobs;
   options.rsd_binary = args.rsd;
   options.progress_seconds = args.progress_seconds;
+  options.selection = args.selection;
   const suite::SuiteRunSummary summary = suite::RunSuite(options);
   const suite::SuiteReportFiles files = suite::WriteSuiteReport(args.out);
   std::cout << "tables: " << files.markdown.string() << "\n";
@@ -75,6 +77,14 @@ void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands) {
       ->default_val(60)
       ->check(CLI::PositiveNumber);
   run->add_flag("--dry-run", args->dry_run, "list the datasets and cells and what each still needs; run nothing");
+  // A part of the suite into the same folder: the rest stays for another run (or machine), and the
+  // report always covers the whole suite.
+  run->add_option("--methods", args->selection.methods, "only these rows (e.g. cql,codac; default: all)")
+      ->delimiter(',');
+  run->add_option("--tasks", args->selection.tasks, "only these tasks (default: all)")->delimiter(',');
+  run->add_option("--qualities", args->selection.qualities, "only these data qualities (default: all)")
+      ->delimiter(',');
+  run->add_option("--seeds", args->selection.seeds, "only these seeds (e.g. 2,3; default: all)")->delimiter(',');
   commands.Add(run, [args] { RunSuiteCommand(*args); });
 
   auto out = std::make_shared<std::string>();

@@ -87,7 +87,7 @@ class Runner {
       : options_(options),
         spec_(spec),
         datasets_(SuiteDatasets(spec, options.out)),
-        cells_(SuiteCells(spec)),
+        cells_(SelectCells(spec, options.selection)),
         rsd_(options.rsd_binary.empty() ? SelfExecutable() : options.rsd_binary),
         cpu_(core::CpuModel()) {}
 
@@ -99,9 +99,11 @@ class Runner {
     for (const SuiteCell& c : cells_) {
       if (CellFinished(options_.out, c)) ++summary.finished_before;
     }
-    std::cout << fmt::format("suite {}: {} datasets, {} cells ({} methods), {} finished; {} jobs at a time\n",
-                             options_.suite_file.string(), datasets_.size(), cells_.size(), spec_.methods.size(),
-                             summary.finished_before, options_.jobs);
+    const std::string selected =
+        options_.selection.All() ? "" : fmt::format(" selected of {}", SuiteCells(spec_).size());
+    std::cout << fmt::format("suite {}: {} datasets, {} cells{} ({} methods), {} finished; {} jobs at a time\n",
+                             options_.suite_file.string(), datasets_.size(), cells_.size(), selected,
+                             spec_.methods.size(), summary.finished_before, options_.jobs);
     std::cout.flush();
     start_ = Clock::now();
     Clock::time_point last_progress = start_;
@@ -149,7 +151,7 @@ class Runner {
       RSD_CHECK(d.task->collect_config.empty() || fs::exists(d.task->collect_config),
                 "suite task {}: collect_config {} does not exist", d.task->name, d.task->collect_config);
     }
-    for (const SuiteCell& c : cells_) {
+    for (const SuiteCell& c : SuiteCells(spec_)) {  // every cell's, as FreezePresets reads them all
       RSD_CHECK(fs::exists(c.config), "suite method {} on task {}: preset {} does not exist (from config = \"{}\")",
                 c.method->name, c.task->name, c.config.string(), c.method->config);
     }
@@ -163,7 +165,8 @@ class Runner {
   // its next 9 cells fail.) A preset that no longer matches its copy is reported; a new results
   // folder picks up the edit.
   void FreezePresets() {
-    for (const SuiteCell& c : cells_) Freeze(c.config);
+    // Every cell's, selected or not: a later run of the other cells uses the presets of this one.
+    for (const SuiteCell& c : SuiteCells(spec_)) Freeze(c.config);
     for (const SuiteDataset& d : datasets_) {
       if (!d.task->collect_config.empty()) Freeze(d.task->collect_config);
     }
@@ -473,6 +476,7 @@ bool CellFinished(const fs::path& out, const SuiteCell& cell) { return fs::exist
 SuiteRunSummary RunSuite(const SuiteRunOptions& options) {
   RSD_CHECK(options.jobs >= 1, "--jobs must be at least 1, got {}", options.jobs);
   const SuiteSpec spec = LoadSuite(options.suite_file);
+  SelectCells(spec, options.selection);  // a bad selection is refused before the folder is made
   SuiteLock lock(options.out);
   // The suite as run, so that `rsd suite report` knows the rows and tasks without the original file.
   core::WriteFileAtomic(options.out / "suite.toml", core::ReadFile(options.suite_file));

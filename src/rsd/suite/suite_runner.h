@@ -28,6 +28,7 @@ struct SuiteRunOptions {
   int jobs = 2;
   std::filesystem::path rsd_binary;  // the program to run; default: this process's own executable
   double progress_seconds = 60;      // a progress line at least this often
+  CellSelection selection;           // the cells to work on (default: all)
 };
 
 struct SuiteRunSummary {

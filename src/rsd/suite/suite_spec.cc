@@ -242,6 +242,52 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
   return spec;
 }
 
+namespace {
+
+template <class T>
+bool Selected(const std::vector<T>& wanted, const T& value) {
+  return wanted.empty() || std::find(wanted.begin(), wanted.end(), value) != wanted.end();
+}
+
+// Every wanted value must be one the suite has: `what` names the flag in the error.
+template <class T>
+void CheckKnown(const std::vector<T>& wanted, const std::vector<T>& known, const std::string& what) {
+  for (const T& w : wanted) {
+    if (std::find(known.begin(), known.end(), w) != known.end()) continue;
+    std::string list;
+    for (const T& k : known) list += (list.empty() ? "" : ", ") + fmt::format("{}", k);
+    RSD_FAIL("--{} {}: the suite has no such {}; it has: {}", what, w, what.substr(0, what.size() - 1), list);
+  }
+}
+
+}  // namespace
+
+std::vector<SuiteCell> SelectCells(const SuiteSpec& spec, const CellSelection& selection) {
+  const std::vector<SuiteCell> all = SuiteCells(spec);
+  std::vector<std::string> methods, tasks, qualities;
+  std::vector<int64_t> seeds;
+  for (const SuiteMethod& m : spec.methods) methods.push_back(m.name);
+  for (const SuiteTask& t : spec.tasks) tasks.push_back(t.name);
+  for (const SuiteCell& c : all) {
+    if (std::find(qualities.begin(), qualities.end(), c.quality) == qualities.end()) qualities.push_back(c.quality);
+    if (std::find(seeds.begin(), seeds.end(), c.seed) == seeds.end()) seeds.push_back(c.seed);
+  }
+  CheckKnown(selection.methods, methods, "methods");
+  CheckKnown(selection.tasks, tasks, "tasks");
+  CheckKnown(selection.qualities, qualities, "qualities");
+  CheckKnown(selection.seeds, seeds, "seeds");
+  std::vector<SuiteCell> cells;
+  for (const SuiteCell& c : all) {
+    if (Selected(selection.methods, c.method->name) && Selected(selection.tasks, c.task->name) &&
+        Selected(selection.qualities, c.quality) && Selected(selection.seeds, c.seed)) {
+      cells.push_back(c);
+    }
+  }
+  RSD_CHECK(!cells.empty(), "the selection (--methods / --tasks / --qualities / --seeds) names no cell of the suite: "
+            "each name exists, but no cell has all of them (e.g. a seed a task does not run)");
+  return cells;
+}
+
 int64_t NearestCheckpoint(const std::vector<int64_t>& saved, double fraction, int64_t steps) {
   const double target = fraction * static_cast<double>(steps);
   int64_t best = -1;

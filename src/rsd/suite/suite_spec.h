@@ -105,6 +105,19 @@ SuiteSpec LoadSuite(const std::filesystem::path& path);
 std::vector<SuiteDataset> SuiteDatasets(const SuiteSpec& spec, const std::filesystem::path& out);
 std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec);
 
+// Which cells one `rsd suite run` works on (`--methods`, `--tasks`, `--qualities`, `--seeds`): empty
+// lists select everything. The folder stays the whole suite's (its suite.toml, presets and report),
+// so runs of different selections, here or on other machines, add up to one table.
+struct CellSelection {
+  std::vector<std::string> methods, tasks, qualities;
+  std::vector<int64_t> seeds;
+  bool All() const { return methods.empty() && tasks.empty() && qualities.empty() && seeds.empty(); }
+};
+
+// The suite's cells that `selection` names, in SuiteCells' order. A name the suite does not have is
+// an error listing the names it has (a typo must not silently select nothing).
+std::vector<SuiteCell> SelectCells(const SuiteSpec& spec, const CellSelection& selection);
+
 // "configs/baselines/cql_{task}_cpu.toml" with task "hopper" → "configs/baselines/cql_hopper_cpu.toml".
 std::string ResolveTaskPattern(const std::string& pattern, const std::string& task);
 
