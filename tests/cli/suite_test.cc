@@ -184,6 +184,20 @@ eval_args = ["--steps", "2", "--candidates", "1"]
 
 nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(core::ReadFile(path)); }
 
+// Two seeds of 2 steps, 2 episodes, on `data`; the [methods.*] tables follow.
+std::string TwoStepSuite(const fs::path& data) {
+  return fmt::format(R"(
+[suite]
+seeds = [0, 1]
+[protocol]
+episodes = 2
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 2
+data = {{ buffer = "{}" }}
+)", data.string());
+}
+
 TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsResume) {
   testing::TempDir dir;
   const fs::path a = dir / "a";
@@ -329,19 +343,11 @@ TEST(SuiteRun, PresetsAreReadOnceWhenTheFolderFirstRuns) {
   ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
   const fs::path preset = dir / "cql_pointmass.toml";
   core::WriteFileAtomic(preset, core::ReadFile(RSD_SOURCE_DIR "/configs/baselines/cql_pointmass_cpu.toml"));
-  core::WriteFileAtomic(dir / "one.toml", fmt::format(R"(
-[suite]
-seeds = [0, 1]
-[protocol]
-episodes = 2
-[tasks.pointmass]
-env = "risky-pointmass"
-steps = 2
-data = {{ buffer = "{}" }}
+  core::WriteFileAtomic(dir / "one.toml", TwoStepSuite(dir / "pm.h5") + fmt::format(R"(
 [methods.cql]
 config = "{}"
 train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
-)", (dir / "pm.h5").string(), preset.string()));
+)", preset.string()));
   const fs::path out = dir / "out";
   ASSERT_EQ(RunRsd("suite run " + (dir / "one.toml").string() + " --out " + out.string(), dir / "r1.log"), 0)
       << core::ReadFile(dir / "r1.log");
@@ -368,22 +374,14 @@ train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
 TEST(SuiteRun, ASelectionRunsOnlyItsCellsAndTheRestLater) {
   testing::TempDir dir;
   ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
-  core::WriteFileAtomic(dir / "two.toml", fmt::format(R"(
-[suite]
-seeds = [0, 1]
-[protocol]
-episodes = 2
-[tasks.pointmass]
-env = "risky-pointmass"
-steps = 2
-data = {{ buffer = "{}" }}
+  core::WriteFileAtomic(dir / "two.toml", TwoStepSuite(dir / "pm.h5") + fmt::format(R"(
 [methods.cql]
 config = "{}/configs/baselines/cql_{{task}}_cpu.toml"
 train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
 [methods.owcpg]
 config = "{}/configs/baselines/owcpg_{{task}}_cpu.toml"
 train_set = ["owcpg.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
-)", (dir / "pm.h5").string(), RSD_SOURCE_DIR, RSD_SOURCE_DIR));
+)", RSD_SOURCE_DIR, RSD_SOURCE_DIR));
   const fs::path out = dir / "out";
   const std::string run = "suite run " + (dir / "two.toml").string() + " --out " + out.string();
   ASSERT_EQ(RunRsd(run + " --methods owcpg --seeds 1", dir / "r1.log"), 0) << core::ReadFile(dir / "r1.log");
