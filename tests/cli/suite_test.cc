@@ -251,6 +251,9 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   }
   EXPECT_TRUE(fs::exists(e / "presets"));
   EXPECT_EQ(ReadJson(e / "tables.json").at("rows"), tables.at("rows"));
+  // The data table names the dataset where it is, and says where it is not (an export has none).
+  EXPECT_NE(md.find("`" + (a / "data/pointmass-buffer.h5").string() + "`"), std::string::npos) << md;
+  EXPECT_NE(core::ReadFile(e / "tables.md").find("| pointmass-buffer | not in this folder"), std::string::npos);
   ASSERT_EQ(RunRsd("suite export " + a.string() + " " + e.string(), dir / "e2.log"), 0);
   EXPECT_NE(core::ReadFile(dir / "e2.log").find("0 cells copied, 4 already there"), std::string::npos)
       << core::ReadFile(dir / "e2.log");

@@ -497,7 +497,10 @@ class Report {
         if (c.dataset_id != d.id || !fs::exists(record)) continue;
         const nlohmann::json j = nlohmann::json::parse(core::ReadFile(record));
         const double episodes = std::max(1.0, j.at("episodes").get<double>());
-        md += fmt::format("| {} | `{}` | {} | {} | {} | {} | {:.2f} | `{}` |\n", d.id, d.path.string(),
+        // An exported folder holds no datasets: say so rather than name a file that is not there.
+        const std::string file = fs::exists(d.path) ? fmt::format("`{}`", d.path.string())
+                                                    : "not in this folder (the recipe re-creates it)";
+        md += fmt::format("| {} | {} | {} | {} | {} | {} | {:.2f} | `{}` |\n", d.id, file,
                           j.at("transitions").get<int64_t>(), j.at("episodes").get<int64_t>(),
                           Minus(fmt::format("{:.2f}", j.at("return_mean").get<double>())),
                           Minus(fmt::format("{:.2f}", j.at("return_cvar_0.1").get<double>())),
