@@ -7,8 +7,9 @@
 //   - `rsd suite run` trains and evaluates every cell, and the report's numbers are exactly the mean
 //     and std over the cells' own evaluation files;
 //   - a rerun recomputes nothing; a half-trained cell resumes and ends with the same evaluation as
-//     an uninterrupted one; a second runner on the same folder is refused; a SIGKILLed runner leaves
-//     no child process behind; a failing cell is reported with its log while the others finish;
+//     an uninterrupted one (its cost, the last run's only, is left out of the cost columns); a
+//     second runner on the same folder is refused; a SIGKILLed runner leaves no child process
+//     behind; a failing cell is reported with its log while the others finish;
 //   - `rsd suite export` copies the finished cells' records without weights or logs, and the
 //     exported folder tabulates to the same rows; exports merge (finished cells kept), and a folder
 //     of another suite file is refused without a write;
@@ -283,6 +284,15 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   ASSERT_EQ(RunRsd("suite run " + (dir / "tiny_b.toml").string() + " --out " + b.string(), dir / "b.log"), 0)
       << core::ReadFile(dir / "b.log");
   EXPECT_NE(core::ReadFile(b / "cells/pointmass-buffer/cql/s0/train.log").find("--resume"), std::string::npos);
+  // The resumed cell's seconds are its last run's only: recorded as resumed, left out of the cost.
+  EXPECT_EQ(ReadJson(b / "cells/pointmass-buffer/cql/s0/train.json").at("resumed_from_step").get<int>(), 2);
+  EXPECT_EQ(ReadJson(b / "cells/pointmass-buffer/cql/s1/train.json").at("resumed_from_step").get<int>(), 0);
+  for (const nlohmann::json& row : ReadJson(b / "tables.json").at("rows")) {
+    if (row.at("method") != "cql") continue;
+    EXPECT_EQ(row.at("train_resumed_seeds"), nlohmann::json({0}));
+    EXPECT_EQ(row.at("train_cpu_s").size(), 1U);
+  }
+  EXPECT_NE(core::ReadFile(b / "tables.md").find("(1 resumed, not counted)"), std::string::npos);
   for (const char* cell : {"cql/s0", "rs-diffuser/s1"}) {
     const std::string stem = std::string(cell).rfind("cql", 0) == 0 ? "mean" : "cvar_0.1";
     nlohmann::json ea = ReadJson(a / "cells/pointmass-buffer" / cell / "eval" / (stem + ".json")).at("per_seed").at(0);

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
+#include <sstream>
 
 #include "rsd/core/atomic_file.h"
 #include "rsd/core/error.h"
@@ -37,7 +38,10 @@ struct Row {
   std::string risk;
   std::vector<int64_t> seeds;
   std::map<std::string, std::vector<double>> values;  // metric → one value per seed
+  // Training cost of the cells trained in one run; a resumed cell's record holds only its last
+  // run's seconds, so it is listed in train_resumed_seeds and left out of these.
   std::vector<double> train_cpu_s, train_wall_s, eval_wall_s;
+  std::vector<int64_t> train_resumed_seeds;
   std::vector<int64_t> steps;
   std::string blas_kernel, cpu;
   nlohmann::json options = nlohmann::json::array();
@@ -78,6 +82,25 @@ std::vector<int64_t> EvaluatedCheckpoints(const fs::path& eval_dir) {
   }
   std::sort(steps.begin(), steps.end());
   return steps;
+}
+
+// Whether a cell's training was resumed: its record says so (runners since session 28), or, for
+// older records, rsd train's own commands.txt holds a `--resume` run.
+bool TrainedInMoreThanOneRun(const nlohmann::json& cell, const fs::path& dir) {
+  if (cell.at("train").contains("resumed_from_step")) return cell.at("train").at("resumed_from_step").get<int64_t>() > 0;
+  if (!fs::exists(dir / "commands.txt")) return false;
+  std::istringstream lines(core::ReadFile(dir / "commands.txt"));
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("rsd train", 0) == 0 && line.find(" --resume") != std::string::npos) return true;
+  }
+  return false;
+}
+
+// Mean training seconds over the cells trained in one run, naming the resumed ones left out.
+std::string TrainCost(const std::vector<double>& seconds, size_t resumed) {
+  std::string text = seconds.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(seconds));
+  if (resumed > 0) text += fmt::format(" ({} resumed, not counted)", resumed);
+  return text;
 }
 
 // Which of two values wins a column: higher returns, fewer violations.
@@ -163,8 +186,12 @@ class Report {
         const nlohmann::json& m = e.at("per_seed").at(0);
         row.seeds.push_back(c.seed);
         for (const std::string& metric : kMetrics) row.values[metric].push_back(m.at(metric).get<double>());
-        row.train_cpu_s.push_back(cell.at("train").at("cpu_s").get<double>());
-        row.train_wall_s.push_back(cell.at("train").at("wall_s").get<double>());
+        if (TrainedInMoreThanOneRun(cell, dir)) {
+          row.train_resumed_seeds.push_back(c.seed);
+        } else {
+          row.train_cpu_s.push_back(cell.at("train").at("cpu_s").get<double>());
+          row.train_wall_s.push_back(cell.at("train").at("wall_s").get<double>());
+        }
         row.eval_wall_s.push_back(cell.at("eval").at("wall_s").get<double>());
         row.steps.push_back(cell.at("steps").get<int64_t>());
         row.blas_kernel = e.value("blas_kernel", "");
@@ -266,7 +293,7 @@ class Report {
           md += "| " + ValueCell(r, metric, metric == "violations" ? 2 : metric == "violations_100" ? 1 : 2,
                                  best.at(metric), paper, 1) + " ";
         }
-        md += r ? fmt::format("| {:.0f} % | {:.0f} |\n", 100 * r->Mean("goal_reached"), risk::Mean(r->train_cpu_s))
+        md += r ? fmt::format("| {:.0f} % | {} |\n", 100 * r->Mean("goal_reached"), TrainCost(r->train_cpu_s, r->train_resumed_seeds.size()))
                 : "| — | — |\n";
       }
       md += "\nViolations: steps inside the risky region per episode, and the same summed over 100 episodes (the "
@@ -458,8 +485,10 @@ class Report {
     for (const SuiteMethod& m : spec_.methods) {
       std::vector<double> wall, cpu, eval_wall;
       std::set<int64_t> steps;
+      size_t resumed = 0;
       for (const Row& r : rows_) {
         if (r.method != &m || (m.algo == "rs-diffuser" && r.risk != spec_.protocol.risks.front())) continue;
+        resumed += r.train_resumed_seeds.size();
         wall.insert(wall.end(), r.train_wall_s.begin(), r.train_wall_s.end());
         cpu.insert(cpu.end(), r.train_cpu_s.begin(), r.train_cpu_s.end());
         eval_wall.insert(eval_wall.end(), r.eval_wall_s.begin(), r.eval_wall_s.end());
@@ -473,8 +502,7 @@ class Report {
       for (const auto& s : m.train_set) train_set += (train_set.empty() ? "`" : " `") + s + "`";
       for (const auto& s : m.eval_args) eval_args += (eval_args.empty() ? "`" : " `") + s + "`";
       md += fmt::format("| {} | {} | `{}` | {} | {} | {} | {} | {} | {} |\n", m.label, m.algo, m.config, train_set,
-                        eval_args, step_list, wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(wall)),
-                        cpu.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(cpu)),
+                        eval_args, step_list, TrainCost(wall, resumed), TrainCost(cpu, resumed),
                         eval_wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(eval_wall)));
     }
     md += "\nEach method's algorithm settings as its evaluations record them (CPU-speed variants included); the "
@@ -513,7 +541,8 @@ class Report {
     for (const auto& c : cpus) cpu_list += (cpu_list.empty() ? "" : "; ") + c;
     for (const auto& k : kernels) kernel_list += (kernel_list.empty() ? "" : ", ") + k;
     md += fmt::format("\nMachine: {} (BLAS kernels: {}). Each cell ran single-threaded, `--jobs` at a time: CPU "
-                      "seconds are the comparable cost.\n\nMade by `rsd suite report {}` from `suite.toml` and the "
+                      "seconds are the comparable cost. A cell resumed after its runner stopped records only its last "
+                      "run's seconds, so resumed cells are left out of the cost columns (and named there).\n\nMade by `rsd suite report {}` from `suite.toml` and the "
                       "cells under `cells/`.\n",
                       cpu_list.empty() ? "—" : cpu_list, kernel_list.empty() ? "—" : kernel_list, out_.string());
     return md;
@@ -547,6 +576,7 @@ class Report {
                       {"algo", r.method->algo},    {"risk", r.risk},             {"extra", r.method->extra},
                       {"privileged", r.method->privileged}, {"seeds", r.seeds},  {"steps", r.steps},
                       {"metrics", metrics},        {"train_cpu_s", r.train_cpu_s}, {"train_wall_s", r.train_wall_s},
+                      {"train_resumed_seeds", r.train_resumed_seeds},
                       {"eval_wall_s", r.eval_wall_s}, {"blas_kernel", r.blas_kernel}, {"cpu", r.cpu},
                       {"options", r.options},      {"paper", p},                 {"curve", curve}});
     }

@@ -60,6 +60,9 @@ struct Job {
   fs::path log;
   std::vector<std::vector<std::string>> next;  // commands of the same stage still to run, in order
   double cpu_s = 0;                            // of the commands already finished
+  // Training: the checkpoint step this run resumed from (0: from scratch). A resumed cell's
+  // wall and CPU seconds are this run's only: the killed run's are gone with it.
+  int64_t resumed_from_step = 0;
 };
 
 // Starts `argv` (argv[0] = the program) with stdout and stderr appended to `log`, single-threaded,
@@ -272,8 +275,15 @@ class Runner {
                                      "--cores",     "1"};  // single-threaded: the cells are the suite's parallelism
     for (const std::string& s : c.method->train_set) argv.insert(argv.end(), {"--set", s});
     // A half-trained seed continues from its last checkpoint, bit for bit.
-    if (agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed))) argv.push_back("--resume");
+    const fs::path seed_dir = dir / fmt::format("seed_{}", c.seed);
+    int64_t resumed_from = 0;
+    if (agents::HasCheckpoint(seed_dir)) {
+      argv.push_back("--resume");
+      const std::vector<int64_t> saved = agents::CheckpointSteps(seed_dir);
+      resumed_from = saved.empty() ? 0 : saved.back();
+    }
     Start(Stage::kTrain, i, {argv}, dir / "train.log");
+    running_.back().resumed_from_step = resumed_from;
   }
 
   // The final checkpoint under the protocol's risks, then the learning-curve checkpoints.
@@ -358,7 +368,9 @@ class Runner {
     const fs::path dir = CellDir(options_.out, c);
     const nlohmann::json stage = {{"wall_s", wall}, {"cpu_s", cpu}, {"log", job.log.filename().string()}};
     if (job.stage == Stage::kTrain) {
-      core::WriteFileAtomic(dir / "train.json", stage.dump(2) + "\n");
+      nlohmann::json train = stage;
+      train["resumed_from_step"] = job.resumed_from_step;
+      core::WriteFileAtomic(dir / "train.json", train.dump(2) + "\n");
       return;
     }
     const nlohmann::json train = nlohmann::json::parse(core::ReadFile(dir / "train.json"));
