@@ -62,10 +62,12 @@ std::string Spread(double mean, double std, int digits) {
   return Minus(fmt::format("{:.{}f}", mean, digits)) + fmt::format(" ± {:.{}f}", std, digits);
 }
 
-// Mean ± std over seeds; one seed has no spread: its value alone, not "± 0".
+// Mean ± std over `seeds` seeds; one seed has no spread: its value alone, not "± 0".
+std::string OverSeeds(double mean, double std, size_t seeds, int digits) {
+  return seeds < 2 ? Minus(fmt::format("{:.{}f}", mean, digits)) : Spread(mean, std, digits);
+}
 std::string OverSeeds(const std::vector<double>& values, int digits) {
-  if (values.size() < 2) return Minus(fmt::format("{:.{}f}", risk::Mean(values), digits));
-  return Spread(risk::Mean(values), risk::StdDev(values), digits);
+  return OverSeeds(risk::Mean(values), risk::StdDev(values), values.size(), digits);
 }
 
 // The checkpoints evaluated into <eval>/step_<8 digits>/, in ascending order.
@@ -259,9 +261,7 @@ class Report {
                         const std::optional<eval::PaperResult>& paper, int paper_digits) const {
     std::string cell = "—";
     if (r != nullptr) {
-      // One seed has no spread: its value alone, not "± 0".
-      cell = r->seeds.size() < 2 ? Minus(fmt::format("{:.{}f}", Value(*r, metric, false), digits))
-                                 : Spread(Value(*r, metric, false), Value(*r, metric, true), digits);
+      cell = OverSeeds(Value(*r, metric, false), Value(*r, metric, true), r->seeds.size(), digits);
       if (best && !r->method->privileged && Value(*r, metric, false) == *best) cell = "**" + cell + "**";
     }
     if (paper) {

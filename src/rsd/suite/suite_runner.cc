@@ -488,7 +488,7 @@ bool CellFinished(const fs::path& out, const SuiteCell& cell) { return fs::exist
 SuiteRunSummary RunSuite(const SuiteRunOptions& options) {
   RSD_CHECK(options.jobs >= 1, "--jobs must be at least 1, got {}", options.jobs);
   const SuiteSpec spec = LoadSuite(options.suite_file);
-  SelectCells(spec, options.selection);  // a bad selection is refused before the folder is made
+  Runner runner(options, spec);  // selects the cells: a bad selection is refused before the folder is made
   SuiteLock lock(options.out);
   // The suite as run, so that `rsd suite report` knows the rows and tasks without the original file.
   core::WriteFileAtomic(options.out / "suite.toml", core::ReadFile(options.suite_file));
@@ -499,7 +499,6 @@ SuiteRunSummary RunSuite(const SuiteRunOptions& options) {
   struct sigaction old_int {}, old_term {};
   sigaction(SIGINT, &action, &old_int);
   sigaction(SIGTERM, &action, &old_term);
-  Runner runner(options, spec);
   try {
     const SuiteRunSummary summary = runner.Run();
     sigaction(SIGINT, &old_int, nullptr);
