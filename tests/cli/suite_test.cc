@@ -287,7 +287,8 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   // The resumed cell's seconds are its last run's only: recorded as resumed, left out of the cost.
   EXPECT_EQ(ReadJson(b / "cells/pointmass-buffer/cql/s0/train.json").at("resumed_from_step").get<int>(), 2);
   EXPECT_EQ(ReadJson(b / "cells/pointmass-buffer/cql/s1/train.json").at("resumed_from_step").get<int>(), 0);
-  for (const nlohmann::json& row : ReadJson(b / "tables.json").at("rows")) {
+  const nlohmann::json b_tables = ReadJson(b / "tables.json");  // kept alive: a range-for over a temporary's member dangles
+  for (const nlohmann::json& row : b_tables.at("rows")) {
     if (row.at("method") != "cql") continue;
     EXPECT_EQ(row.at("train_resumed_seeds"), nlohmann::json({0}));
     EXPECT_EQ(row.at("train_cpu_s").size(), 1U);
