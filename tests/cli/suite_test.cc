@@ -406,9 +406,19 @@ train_set = ["owcpg.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
   EXPECT_TRUE(fs::exists(out / ("presets" + std::string(RSD_SOURCE_DIR) + "/configs/baselines/cql_pointmass_cpu.toml")));
   EXPECT_NE(core::ReadFile(out / "tables.md").find("1 of 4 cells finished"), std::string::npos);
 
-  ASSERT_EQ(RunRsd(run, dir / "r2.log"), 0) << core::ReadFile(dir / "r2.log");
-  EXPECT_NE(core::ReadFile(dir / "r2.log").find("4 of 4 cells done (3 this run)"), std::string::npos)
-      << core::ReadFile(dir / "r2.log");
+  // A second selection, none of whose cells has finished, estimates its time from the first's
+  // cell from its first progress line on (a line every 0.1 s, so one comes before any cell ends).
+  ASSERT_EQ(RunRsd(run + " --methods cql --progress-every 0.1", dir / "r2.log"), 0) << core::ReadFile(dir / "r2.log");
+  const std::string r2 = core::ReadFile(dir / "r2.log");
+  const size_t first_progress = r2.find("cells: ");
+  ASSERT_NE(first_progress, std::string::npos) << r2;
+  const std::string first_line = r2.substr(first_progress, r2.find('\n', first_progress) - first_progress);
+  EXPECT_NE(first_line.find("ETA ≈"), std::string::npos) << first_line;
+  EXPECT_NE(r2.find("2 of 2 cells done (2 this run)"), std::string::npos) << r2;
+
+  ASSERT_EQ(RunRsd(run, dir / "r2b.log"), 0) << core::ReadFile(dir / "r2b.log");
+  EXPECT_NE(core::ReadFile(dir / "r2b.log").find("4 of 4 cells done (1 this run)"), std::string::npos)
+      << core::ReadFile(dir / "r2b.log");
 
   const fs::path fresh = dir / "fresh";
   EXPECT_NE(RunRsd("suite run " + (dir / "two.toml").string() + " --out " + fresh.string() + " --methods cqll",

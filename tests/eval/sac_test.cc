@@ -1,8 +1,10 @@
 #include "rsd/agents/behavior/collector.h"
 
+#include <cmath>
 #include <limits>
 
 #include "rsd/agents/behavior/sac.h"
+#include "rsd/core/error.h"
 #include "rsd/data/offline_dataset.h"
 #include "rsd/risk/return_metrics.h"
 #include "test_util.h"
@@ -34,6 +36,50 @@ TEST(Sac, ImprovesReturnOnPointMass) {
   // Every finished episode is an episode of the dataset; a run cut by the budget adds one more.
   const size_t episodes = d.Episodes().size();
   EXPECT_TRUE(episodes == stats.episode_returns.size() || episodes == stats.episode_returns.size() + 1);
+}
+
+// Progress shaping (collect.progress_shaping) enters only what the SAC learns from: before the
+// first update (all steps random) a shaped run writes the same rows as an unshaped one — rewards
+// included, so the dataset holds the environment's reward — and once the SAC learns, the shaped
+// rewards change its updates and so the later rows. A task without a goal refuses the option.
+TEST(Sac, ProgressShapingChangesWhatTheSacLearnsNotTheRecordedRewards) {
+  core::Config config;
+  CollectOptions o;
+  o.random_steps = 300;
+  o.total_steps = 300;
+  o.sac.hidden = 16;
+  o.sac.batch = 32;
+  o.seed = 5;
+  CollectOptions shaped = o;
+  shaped.progress_shaping = 10.0;
+  const data::OfflineDataset plain = CollectReplayBuffer("risky-pointmass", config, o);
+  const data::OfflineDataset random_shaped = CollectReplayBuffer("risky-pointmass", config, shaped);
+  EXPECT_EQ(random_shaped.rewards, plain.rewards);
+  EXPECT_EQ(random_shaped.observations, plain.observations);
+  EXPECT_NE(random_shaped.metadata.at("behavior_policy").find("progress-shaped"), std::string::npos);
+
+  o.total_steps = shaped.total_steps = 600;
+  const data::OfflineDataset learned = CollectReplayBuffer("risky-pointmass", config, o);
+  const data::OfflineDataset learned_shaped = CollectReplayBuffer("risky-pointmass", config, shaped);
+  EXPECT_NE(learned_shaped.actions, learned.actions);
+  // Rows are still the environment's: each reward is −‖goal − pos‖ − 0.1 (plus a penalty on
+  // penalised rows) of the position the row's observation holds.
+  for (int64_t i = 0; i < learned_shaped.size(); ++i) {
+    const float x = learned_shaped.observations[4 * i], y = learned_shaped.observations[1 + 4 * i];
+    const double expected = -std::hypot(0.1 - x, 0.1 - y) - 0.1 +
+                            (learned_shaped.infos.at("penalized")[i] > 0 ? -50.0 : 0.0);
+    ASSERT_NEAR(learned_shaped.rewards[i], expected, 1e-5) << "row " << i;
+  }
+
+  core::Config hopper;
+  shaped.total_steps = 10;
+  shaped.random_steps = 10;
+  try {
+    CollectReplayBuffer("risky-hopper", hopper, shaped);
+    ADD_FAILURE() << "progress shaping on a task without a goal was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a task with a goal"), std::string::npos) << e.what();
+  }
 }
 
 // The temperature follows the entropy target: α rises while the policy's entropy is below it and

@@ -56,6 +56,9 @@ class Env {
   virtual std::vector<double> Observation() const = 0;
   // The agent's (x, y) in the arena, for path plots; empty for environments without one.
   virtual std::vector<double> Position() const { return {}; }
+  // The (x, y) a navigation task must reach; empty for tasks without a goal. The behaviour SAC's
+  // progress shaping (collect.progress_shaping) needs it.
+  virtual std::vector<double> Goal() const { return {}; }
 };
 
 // The checks every risky task's settings share: env.max_steps ≥ 1, env.penalty_probability in [0, 1].

@@ -34,6 +34,7 @@ class RiskyPointMass : public Env {
   StepResult Step(const std::vector<double>& action) override;
   void SetState(const std::vector<double>& state) override;
   std::vector<double> Position() const override { return {x_, y_}; }
+  std::vector<double> Goal() const override { return {options_.goal_x, options_.goal_y}; }
   std::vector<double> Observation() const override;
 
   bool InDisk(double x, double y) const;

@@ -91,6 +91,7 @@ class Runner {
         spec_(spec),
         datasets_(SuiteDatasets(spec, options.out)),
         cells_(SelectCells(spec, options.selection)),
+        all_cells_(SuiteCells(spec)),
         rsd_(options.rsd_binary.empty() ? SelfExecutable() : options.rsd_binary),
         cpu_(core::CpuModel()) {}
 
@@ -399,10 +400,12 @@ class Runner {
 
   // Estimated wall seconds of a cell from finished ones: the same method and task first, then the
   // same method scaled by steps, then any cell scaled by steps; empty before any cell finished.
+  // Every finished cell of the suite counts, selected or not: a selection's first progress line
+  // already knows what an earlier run's cells cost.
   std::optional<double> Estimate(const SuiteCell& c) const {
     double same = 0, method = 0, any = 0;
     int n_same = 0, n_method = 0, n_any = 0;
-    for (const SuiteCell& other : cells_) {
+    for (const SuiteCell& other : all_cells_) {
       const fs::path file = CellDir(options_.out, other) / "cell.json";
       if (!fs::exists(file)) continue;
       const nlohmann::json j = nlohmann::json::parse(core::ReadFile(file));
@@ -471,7 +474,8 @@ class Runner {
   const SuiteRunOptions& options_;
   const SuiteSpec& spec_;
   std::vector<SuiteDataset> datasets_;
-  std::vector<SuiteCell> cells_;
+  std::vector<SuiteCell> cells_;      // the selected cells, which this run trains
+  std::vector<SuiteCell> all_cells_;  // every cell of the suite (cost estimates)
   fs::path rsd_;
   std::string cpu_;
   std::vector<Job> running_;

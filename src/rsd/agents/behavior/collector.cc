@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 
 #include "rsd/core/error.h"
 #include "rsd/core/log.h"
@@ -20,6 +21,7 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   o.threads = static_cast<int>(c.GetInt("collect.threads", o.threads));
   o.eval_every = c.GetInt("collect.eval_every", o.eval_every);
   o.eval_episodes = static_cast<int>(c.GetInt("collect.eval_episodes", o.eval_episodes));
+  o.progress_shaping = c.GetDouble("collect.progress_shaping", o.progress_shaping);
   o.sac.hidden = c.GetInt("sac.hidden", o.sac.hidden);
   o.sac.lr = c.GetDouble("sac.lr", o.sac.lr);
   o.sac.gamma = c.GetDouble("sac.gamma", o.sac.gamma);
@@ -30,6 +32,8 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   RSD_CHECK(o.total_steps > 0, "collect.total_steps must be positive, got {}", o.total_steps);
   RSD_CHECK(o.random_steps >= 0 && o.random_steps <= o.total_steps,
             "collect.random_steps must lie in [0, collect.total_steps = {}], got {}", o.total_steps, o.random_steps);
+  RSD_CHECK(o.progress_shaping >= 0, "collect.progress_shaping must be ≥ 0 (0: no shaping), got {}",
+            o.progress_shaping);
   return o;
 }
 
@@ -46,13 +50,25 @@ void AppendTransition(data::OfflineDataset& d, const std::vector<double>& obs, c
   d.infos["penalty_shift"].push_back(static_cast<float>(r.penalty_shift));
 }
 
-double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed) {
+namespace {
+
+// The shaping potential φ(s) = −k·‖goal − xy‖ of CollectOptions::progress_shaping.
+double ProgressPotential(const envs::Env& env, double k) {
+  const std::vector<double> xy = env.Position(), goal = env.Goal();
+  return -k * std::hypot(goal[0] - xy[0], goal[1] - xy[1]);
+}
+
+}  // namespace
+
+double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed, int* goals_reached) {
   double total = 0;
+  if (goals_reached != nullptr) *goals_reached = 0;
   for (int e = 0; e < episodes; ++e) {
     std::vector<double> obs = env.Reset(core::DeriveSeed(seed, "eval-episode", e));
     while (true) {
       const envs::StepResult r = env.Step(sac.Act(obs, true));
       total += r.reward;
+      if (r.reached_goal && goals_reached != nullptr) ++*goals_reached;
       if (r.terminated || r.truncated) break;
       obs = r.obs;
     }
@@ -65,6 +81,10 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
   nn::ConfigureRuntime(options.threads);
   const auto start = std::chrono::steady_clock::now();
   std::unique_ptr<envs::Env> env = envs::MakeEnv(env_name, env_config);
+  const bool shaping = options.progress_shaping > 0;
+  RSD_CHECK(!shaping || (env->Goal().size() == 2 && env->Position().size() == 2),
+            "collect.progress_shaping = {} needs a task with a goal; {} has none: set it to 0",
+            options.progress_shaping, env_name);
   std::unique_ptr<envs::Env> eval_env = options.eval_every > 0 ? envs::MakeEnv(env_name, env_config) : nullptr;
   std::vector<PolicySnapshot> snapshots;
   const envs::EnvSpec spec = env->spec();
@@ -92,8 +112,14 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
     } else {
       action = sac.Act(obs, false);
     }
+    const double potential = shaping ? ProgressPotential(*env, options.progress_shaping) : 0.0;
     const envs::StepResult r = env->Step(action);
-    buffer.Add(obs, action, r.reward, r.obs, r.terminated);
+    double learned_reward = r.reward;
+    if (shaping) {
+      const double next_potential = r.terminated ? 0.0 : ProgressPotential(*env, options.progress_shaping);
+      learned_reward += options.sac.gamma * next_potential - potential;
+    }
+    buffer.Add(obs, action, learned_reward, r.obs, r.terminated);
     AppendTransition(d, obs, action, r, step + 1 == options.total_steps);
     episode_return += r.reward;
 
@@ -108,11 +134,12 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
     if (options.eval_every > 0 && (step + 1) % options.eval_every == 0) {
       PolicySnapshot snap;
       snap.step = step + 1;
+      int goals = 0;
       snap.eval_return = EvaluatePolicy(sac, *eval_env, options.eval_episodes,
-                                        core::DeriveSeed(options.seed, "eval", snapshots.size()));
+                                        core::DeriveSeed(options.seed, "eval", snapshots.size()), &goals);
       snap.actor = sac.SaveActor();
-      spdlog::info("step {}: deterministic policy returns {:.1f} (mean of {} episodes)", snap.step,
-                   snap.eval_return, options.eval_episodes);
+      spdlog::info("step {}: deterministic policy returns {:.1f} (mean of {} episodes, {} at the goal)", snap.step,
+                   snap.eval_return, options.eval_episodes, goals);
       snapshots.push_back(std::move(snap));
     }
     if (step % 100 == 0) {
@@ -127,6 +154,10 @@ data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Conf
   d.metadata["seed"] = std::to_string(options.seed);
   d.metadata["random_steps"] = std::to_string(options.random_steps);
   d.metadata["total_steps"] = std::to_string(options.total_steps);
+  if (shaping) {
+    d.metadata["behavior_policy"] += fmt::format(
+        ", trained on progress-shaped rewards (k = {}; the rows hold the environment's)", options.progress_shaping);
+  }
   d.metadata["act_low"] = fmt::format("{}", spec.act_low);
   d.metadata["act_high"] = fmt::format("{}", spec.act_high);
   d.metadata["env_config"] = env_config.ResolvedToml();

@@ -26,6 +26,14 @@ struct CollectOptions {
   // snapshot of its actor is kept: the medium and expert behaviour policies are chosen from these.
   int64_t eval_every = 0;
   int eval_episodes = 5;
+  // Potential-based shaping of the rewards the behaviour SAC learns from (Ng, Harada & Russell
+  // 1999), with potential φ(s) = −k·‖goal − xy‖ and φ = 0 once the episode has terminated:
+  //   r_sac = r + γ·φ(s′) − φ(s)
+  // It leaves the optimal policy unchanged and rewards progress toward the goal at once, which the
+  // −distance reward of Risky Ant only does through long discounted sums. Only the SAC's own
+  // buffer sees it: the dataset rows hold the environment's reward. 0 (default): no shaping, the
+  // CODAC recipe. Needs a task with a goal (Env::Goal).
+  double progress_shaping = 0;
   SacOptions sac;
 };
 
@@ -48,8 +56,9 @@ struct CollectStats {
 void AppendTransition(data::OfflineDataset& dataset, const std::vector<double>& obs,
                       const std::vector<double>& action, const envs::StepResult& result, bool cut);
 
-// Mean return of `episodes` deterministic episodes of `sac` (seeds derived from `seed`).
-double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed);
+// Mean return of `episodes` deterministic episodes of `sac` (seeds derived from `seed`); with
+// `goals_reached`, also how many of them ended at the goal.
+double EvaluatePolicy(Sac& sac, envs::Env& env, int episodes, uint64_t seed, int* goals_reached = nullptr);
 
 data::OfflineDataset CollectReplayBuffer(const std::string& env_name, core::Config& env_config,
                                          const CollectOptions& options, CollectStats* stats = nullptr);

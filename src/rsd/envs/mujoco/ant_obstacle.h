@@ -37,6 +37,7 @@ class RiskyAnt : public MujocoEnv {
   std::vector<double> Reset(uint64_t seed) override;
   StepResult Step(const std::vector<double>& action) override;
   std::vector<double> Position() const override;
+  std::vector<double> Goal() const override { return {options_.goal_x, options_.goal_y}; }
 
   bool InDisk(double x, double y) const;
   std::vector<double> Observation() const override;
