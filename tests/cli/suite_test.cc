@@ -23,6 +23,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -232,6 +233,30 @@ TEST(SuiteRun, TablesAreTheCellsMeansRerunsRecomputeNothingAndHalfTrainedCellsRe
   EXPECT_NE(md.find("| CQL | 2 |"), std::string::npos) << md;
   EXPECT_NE(md.find("(−7.5 ± 2.0)"), std::string::npos) << md;  // the paper's CQL mean beside ours
   EXPECT_NE(md.find("## Table 3: RS-Diffuser risk sweep"), std::string::npos) << md;
+  // The standing sentence puts CQL on the side of RS-Diffuser's `cvar:0.1` row its CVaR_0.1 is on,
+  // and the sweep counts the seeds whose own three rows are ordered, from the same per-seed values.
+  std::map<std::string, nlohmann::json> by_risk;
+  double cql_cvar = 0;
+  for (const nlohmann::json& row : tables.at("rows")) {
+    if (row.at("method") == "cql") cql_cvar = row.at("metrics").at("cvar_0.1").at("mean").get<double>();
+    if (row.at("method") == "rs-diffuser") by_risk[row.at("risk").get<std::string>()] = row.at("metrics");
+  }
+  const double ours_cvar = by_risk.at("cvar:0.1").at("cvar_0.1").at("mean").get<double>();
+  EXPECT_NE(md.find(cql_cvar > ours_cvar ? "behind CQL (" : "behind none;"), std::string::npos) << md;
+  EXPECT_NE(md.find(cql_cvar > ours_cvar ? "ahead of none." : "ahead of CQL ("), std::string::npos) << md;
+  int cvar_ordered = 0, violations_ordered = 0;
+  for (size_t seed = 0; seed < 2; ++seed) {
+    const auto at = [&](const char* risk, const char* metric) {
+      return by_risk.at(risk).at(metric).at("per_seed").at(seed).get<double>();
+    };
+    cvar_ordered += at("cvar:0.1", "cvar_0.1") >= at("mean", "cvar_0.1") &&
+                    at("mean", "cvar_0.1") >= at("upper:0.1", "cvar_0.1");
+    violations_ordered += at("cvar:0.1", "violations") <= at("mean", "violations") &&
+                          at("mean", "violations") <= at("upper:0.1", "violations");
+  }
+  EXPECT_NE(md.find(fmt::format("Seed by seed: CVaR_0.1 ordered in {} of 2, violations in {} of 2.", cvar_ordered,
+                                violations_ordered)),
+            std::string::npos) << md;
   EXPECT_TRUE(fs::exists(a / "tables.csv"));
   // The learning-curve point: the checkpoint at half the budget, evaluated into its own folder.
   EXPECT_TRUE(fs::exists(a / "cells/pointmass-buffer/rs-diffuser/s1/eval/step_00000002/cvar_0.1.json"));

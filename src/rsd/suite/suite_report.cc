@@ -244,6 +244,36 @@ class Report {
     return label;
   }
 
+  // Where the paper's RS-Diffuser row stands on CVaR_0.1 among the paper's baselines on one
+  // dataset (mean over each row's finished seeds): the comparison the paper's claim rests on, in
+  // one sentence. Empty while the row or every baseline is missing.
+  std::string Standing(const std::string& dataset) const {
+    const Row* ours = nullptr;
+    std::vector<const Row*> baselines;
+    for (const SuiteMethod& m : spec_.methods) {
+      if (m.extra || m.privileged) continue;
+      const Row* r = TableRow(dataset, m);
+      if (r == nullptr) continue;
+      if (m.algo == "rs-diffuser") {
+        if (ours == nullptr) ours = r;
+      } else {
+        baselines.push_back(r);
+      }
+    }
+    if (ours == nullptr || baselines.empty()) return "";
+    std::sort(baselines.begin(), baselines.end(),
+              [](const Row* a, const Row* b) { return a->Mean("cvar_0.1") > b->Mean("cvar_0.1"); });
+    std::string ahead, behind;
+    for (const Row* r : baselines) {
+      const std::string entry = fmt::format("{} ({})", r->method->label, Minus(fmt::format("{:.2f}", r->Mean("cvar_0.1"))));
+      std::string& list = r->Mean("cvar_0.1") > ours->Mean("cvar_0.1") ? ahead : behind;
+      list += (list.empty() ? "" : ", ") + entry;
+    }
+    return fmt::format("{} (`{}`, {} seeds) on CVaR_0.1, {}: behind {}; ahead of {}.\n\n", ours->method->label,
+                       ours->risk, ours->seeds.size(), Minus(fmt::format("{:.2f}", ours->Mean("cvar_0.1"))),
+                       ahead.empty() ? "none" : ahead, behind.empty() ? "none" : behind);
+  }
+
   // The best value of `metric` among the non-privileged rows of `rows`.
   std::optional<double> Best(const std::vector<const Row*>& rows, const std::string& metric) const {
     std::optional<double> best;
@@ -299,6 +329,7 @@ class Report {
       md += "\nViolations: steps inside the risky region per episode, and the same summed over 100 episodes (the "
             "paper's tables give the sum; BASELINES.md §0). The paper ran its own data and budget: its numbers are "
             "context, not a paired comparison.\n\n";
+      md += Standing(dataset);
     }
     return md;
   }
@@ -332,6 +363,10 @@ class Report {
       md += "\nThe paper's values are on D4RL's data; here every method trains on the dataset this suite made. "
             "Known problem of the paper's table: in the Walker2d and Hopper \"mixed\" columns several CVaR_0.1 "
             "values exceed the mean, which no sample of returns allows (BASELINES.md §0).\n\n";
+      for (const std::string& q : task.qualities) {
+        const std::string standing = Standing(task.name + "-" + q);
+        if (!standing.empty()) md += q + ": " + standing;
+      }
     }
     return md;
   }
@@ -345,6 +380,35 @@ class Report {
     if (kind == "mean") return 1.0;
     if (kind == "upper") return 2.0 - alpha;
     return 3.0;
+  }
+
+  // The same order test on each seed evaluated at every risk of `rows` (sorted averse → seeking):
+  // a mean over seeds can be ordered while no single model is, or the other way round.
+  static std::string SeedBySeedOrder(const std::vector<const Row*>& rows) {
+    int seeds = 0, cvar_ordered = 0, violations_ordered = 0;
+    for (size_t k = 0; k < rows.front()->seeds.size(); ++k) {
+      const int64_t seed = rows.front()->seeds[k];
+      std::vector<double> cvar, violations;
+      for (const Row* r : rows) {
+        const auto at = std::find(r->seeds.begin(), r->seeds.end(), seed);
+        if (at == r->seeds.end()) break;
+        const size_t i = static_cast<size_t>(at - r->seeds.begin());
+        cvar.push_back(r->values.at("cvar_0.1")[i]);
+        violations.push_back(r->values.at("violations")[i]);
+      }
+      if (cvar.size() != rows.size()) continue;
+      ++seeds;
+      bool falls = true, rise = true;
+      for (size_t i = 1; i < cvar.size(); ++i) {
+        falls = falls && cvar[i] <= cvar[i - 1];
+        rise = rise && violations[i] >= violations[i - 1];
+      }
+      cvar_ordered += falls ? 1 : 0;
+      violations_ordered += rise ? 1 : 0;
+    }
+    if (seeds == 0) return "";
+    return fmt::format(" Seed by seed: CVaR_0.1 ordered in {} of {}, violations in {} of {}.", cvar_ordered, seeds,
+                       violations_ordered, seeds);
   }
 
   std::string RiskSweepTables() const {
@@ -384,9 +448,10 @@ class Report {
             cvar_falls = cvar_falls && rows[i]->Mean("cvar_0.1") <= rows[i - 1]->Mean("cvar_0.1");
             violations_rise = violations_rise && rows[i]->Mean("violations") >= rows[i - 1]->Mean("violations");
           }
-          md += fmt::format("\nOrdered from risk-averse to risk-seeking: CVaR_0.1 {} and violations per episode {}.\n\n",
+          md += fmt::format("\nOrdered from risk-averse to risk-seeking: CVaR_0.1 {} and violations per episode {}.",
                             cvar_falls ? "falls (ordered)" : "does **not** fall monotonically",
                             violations_rise ? "rise (ordered)" : "do **not** rise monotonically");
+          md += SeedBySeedOrder(rows) + "\n\n";
         }
       }
     }
