@@ -12,17 +12,23 @@
 namespace rsd::agents {
 namespace {
 
+// A small SAC run's settings: `random` uniformly random steps of `total`, networks `hidden` wide.
+CollectOptions SmallRun(int64_t random, int64_t total, int64_t hidden, int64_t batch, uint64_t seed) {
+  CollectOptions o;
+  o.random_steps = random;
+  o.total_steps = total;
+  o.sac.hidden = hidden;
+  o.sac.batch = batch;
+  o.seed = seed;
+  return o;
+}
+
 // SAC must learn on PointMass within a small budget: the mean return of its last 15 episodes
 // beats that of its first 15 (uniformly random actions, which wander for the full 100 steps at a
 // cost of ~ −0.6 per step) by a wide margin. Seeded, so the outcome is fixed.
 TEST(Sac, ImprovesReturnOnPointMass) {
   core::Config config;
-  CollectOptions o;
-  o.random_steps = 500;
-  o.total_steps = 4000;
-  o.sac.hidden = 64;
-  o.sac.batch = 128;
-  o.seed = 3;
+  const CollectOptions o = SmallRun(500, 4000, 64, 128, 3);
   CollectStats stats;
   const data::OfflineDataset d = CollectReplayBuffer("risky-pointmass", config, o, &stats);
   EXPECT_EQ(d.size(), 4000);
@@ -44,12 +50,7 @@ TEST(Sac, ImprovesReturnOnPointMass) {
 // rewards change its updates and so the later rows. A task without a goal refuses the option.
 TEST(Sac, ProgressShapingChangesWhatTheSacLearnsNotTheRecordedRewards) {
   core::Config config;
-  CollectOptions o;
-  o.random_steps = 300;
-  o.total_steps = 300;
-  o.sac.hidden = 16;
-  o.sac.batch = 32;
-  o.seed = 5;
+  CollectOptions o = SmallRun(300, 300, 16, 32, 5);
   CollectOptions shaped = o;
   shaped.progress_shaping = 10.0;
   const data::OfflineDataset plain = CollectReplayBuffer("risky-pointmass", config, o);
