@@ -72,6 +72,14 @@ TEST(Sac, ProgressShapingChangesWhatTheSacLearnsNotTheRecordedRewards) {
     ASSERT_NEAR(learned_shaped.rewards[i], expected, 1e-5) << "row " << i;
   }
 
+  // Unset, the option leaves the recorded recipe as it was before it existed (same file bytes).
+  core::Config recipe;
+  recipe.Override("collect.total_steps=3000");
+  EXPECT_EQ(ReadCollectOptions(recipe).progress_shaping, 0.0);
+  EXPECT_EQ(recipe.ResolvedToml().find("progress_shaping"), std::string::npos) << recipe.ResolvedToml();
+  recipe.Override("collect.progress_shaping=10");
+  EXPECT_EQ(ReadCollectOptions(recipe).progress_shaping, 10.0);
+
   core::Config hopper;
   shaped.total_steps = 10;
   shaped.random_steps = 10;

@@ -21,7 +21,9 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   o.threads = static_cast<int>(c.GetInt("collect.threads", o.threads));
   o.eval_every = c.GetInt("collect.eval_every", o.eval_every);
   o.eval_episodes = static_cast<int>(c.GetInt("collect.eval_episodes", o.eval_episodes));
-  o.progress_shaping = c.GetDouble("collect.progress_shaping", o.progress_shaping);
+  // Read only when given, so a recipe without it records the same collect_config (and writes the
+  // same file) as before the option existed.
+  if (c.Has("collect.progress_shaping")) o.progress_shaping = c.GetDouble("collect.progress_shaping", 0.0);
   o.sac.hidden = c.GetInt("sac.hidden", o.sac.hidden);
   o.sac.lr = c.GetDouble("sac.lr", o.sac.lr);
   o.sac.gamma = c.GetDouble("sac.gamma", o.sac.gamma);
