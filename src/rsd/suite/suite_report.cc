@@ -382,6 +382,17 @@ class Report {
     return 3.0;
   }
 
+  // The dial works when the tail is best at the averse end and violations rise toward the
+  // seeking end: {CVaR_0.1 falls, violations rise} over sequences sorted averse → seeking.
+  static std::pair<bool, bool> DialOrder(const std::vector<double>& cvar, const std::vector<double>& violations) {
+    bool falls = true, rise = true;
+    for (size_t i = 1; i < cvar.size(); ++i) {
+      falls = falls && cvar[i] <= cvar[i - 1];
+      rise = rise && violations[i] >= violations[i - 1];
+    }
+    return {falls, rise};
+  }
+
   // The same order test on each seed evaluated at every risk of `rows` (sorted averse → seeking):
   // a mean over seeds can be ordered while no single model is, or the other way round.
   static std::string SeedBySeedOrder(const std::vector<const Row*>& rows) {
@@ -398,11 +409,7 @@ class Report {
       }
       if (cvar.size() != rows.size()) continue;
       ++seeds;
-      bool falls = true, rise = true;
-      for (size_t i = 1; i < cvar.size(); ++i) {
-        falls = falls && cvar[i] <= cvar[i - 1];
-        rise = rise && violations[i] >= violations[i - 1];
-      }
+      const auto [falls, rise] = DialOrder(cvar, violations);
       cvar_ordered += falls ? 1 : 0;
       violations_ordered += rise ? 1 : 0;
     }
@@ -441,13 +448,12 @@ class Report {
                               ValueCell(r, "violations", 2, std::nullopt, std::nullopt, 0),
                               100 * r->Mean(nav ? "goal_reached" : "fell"));
           }
-          // The dial works when the tail is best at the averse end and violations rise toward the
-          // seeking end.
-          bool cvar_falls = true, violations_rise = true;
-          for (size_t i = 1; i < rows.size(); ++i) {
-            cvar_falls = cvar_falls && rows[i]->Mean("cvar_0.1") <= rows[i - 1]->Mean("cvar_0.1");
-            violations_rise = violations_rise && rows[i]->Mean("violations") >= rows[i - 1]->Mean("violations");
+          std::vector<double> cvar_means, violation_means;
+          for (const Row* r : rows) {
+            cvar_means.push_back(r->Mean("cvar_0.1"));
+            violation_means.push_back(r->Mean("violations"));
           }
+          const auto [cvar_falls, violations_rise] = DialOrder(cvar_means, violation_means);
           md += fmt::format("\nOrdered from risk-averse to risk-seeking: CVaR_0.1 {} and violations per episode {}.",
                             cvar_falls ? "falls (ordered)" : "does **not** fall monotonically",
                             violations_rise ? "rise (ordered)" : "do **not** rise monotonically");
