@@ -13,7 +13,9 @@
 //   - `rsd suite export` copies the finished cells' records without weights or logs, and the
 //     exported folder tabulates to the same rows; exports merge (finished cells kept), and a folder
 //     of another suite file is refused without a write;
-//   - a selection (--methods, --seeds) runs only its cells into the whole suite's folder.
+//   - a selection (--methods, --seeds) runs only its cells into the whole suite's folder;
+//   - the critic's calibration, asked for after cells finished, is added to them without changing
+//     their evaluations, and reaches the report and an earlier export.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -451,6 +453,84 @@ train_set = ["owcpg.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
   EXPECT_NE(core::ReadFile(dir / "r3.log").find("--methods cqll: the suite has no such method; it has: cql, owcpg"),
             std::string::npos) << core::ReadFile(dir / "r3.log");
   EXPECT_FALSE(fs::exists(fresh));
+}
+
+// `[protocol] calibration = true` checks RS-Diffuser's guiding critic on the final checkpoint. A
+// suite that finished without it gets it on the next run for every cell that still has its
+// weights — the evaluations repeat to the digit, the cell record keeps its costs and gains the
+// check's — and the report's "Why" table is the mean over the cells' own calibration files. An
+// export made before the check merges with one made after (the files differ only in that setting):
+// the same training runs gain their calibration records.
+TEST(SuiteRun, CalibrationChecksTheCriticOfFinishedCellsAndReachesTheReportAndTheExport) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
+  const std::string methods = fmt::format(R"(
+[methods.rs-diffuser]
+label = "RS-Diffuser"
+config = "{}/configs/{{task}}_cpu.toml"
+train_set = ["train.batch=8", "model.horizon=4", "model.planner_d_model=16", "model.critic_d_model=16",
+             "train.checkpoint_every=2", "model.ranking_critic=none"]
+eval_args = ["--steps", "2", "--candidates", "1"]
+)", RSD_SOURCE_DIR);
+  std::string plain = TwoStepSuite(dir / "pm.h5") + methods;
+  const size_t protocol = plain.find("[protocol]\n") + std::string("[protocol]\n").size();
+  std::string checked = plain;
+  checked.insert(protocol, "calibration = true\n");
+  core::WriteFileAtomic(dir / "plain.toml", plain);
+  core::WriteFileAtomic(dir / "checked.toml", checked);
+  const fs::path out = dir / "out", exported = dir / "exported";
+  const fs::path cell = out / "cells/pointmass-buffer/rs-diffuser/s1";
+  ASSERT_EQ(RunRsd("suite run " + (dir / "plain.toml").string() + " --out " + out.string(), dir / "r1.log"), 0)
+      << core::ReadFile(dir / "r1.log");
+  EXPECT_FALSE(fs::exists(cell / "eval/calibration"));
+  EXPECT_NE(core::ReadFile(out / "tables.md").find("The suite did not check the guiding critic"), std::string::npos);
+  ASSERT_EQ(RunRsd("suite export " + out.string() + " " + exported.string(), dir / "e1.log"), 0)
+      << core::ReadFile(dir / "e1.log");
+  const nlohmann::json eval_before = ReadJson(cell / "eval/cvar_0.1.json");
+  const nlohmann::json cell_before = ReadJson(cell / "cell.json");
+
+  ASSERT_EQ(RunRsd("suite run " + (dir / "checked.toml").string() + " --out " + out.string(), dir / "r2.log"), 0)
+      << core::ReadFile(dir / "r2.log");
+  const std::string r2 = core::ReadFile(dir / "r2.log");
+  EXPECT_NE(r2.find("done: calibrate pointmass-buffer/rs-diffuser/s0"), std::string::npos) << r2;
+  EXPECT_NE(r2.find("2 of 2 cells done (0 this run)"), std::string::npos) << r2;
+  nlohmann::json eval_after = ReadJson(cell / "eval/cvar_0.1.json");
+  nlohmann::json before_seed = eval_before.at("per_seed").at(0), after_seed = eval_after.at("per_seed").at(0);
+  before_seed.erase("seconds");  // wall time, the only field allowed to differ
+  after_seed.erase("seconds");
+  EXPECT_EQ(before_seed, after_seed);
+  nlohmann::json cell_after = ReadJson(cell / "cell.json");
+  ASSERT_TRUE(cell_after.contains("calibration"));
+  cell_after.erase("calibration");
+  EXPECT_EQ(cell_after, cell_before);
+  // The report's figures: mean over the two cells' own files.
+  std::vector<double> coverage_error;
+  for (const char* seed : {"s0", "s1"}) {
+    const fs::path file = out / "cells/pointmass-buffer/rs-diffuser" / seed / "eval/calibration/cvar_0.1.json";
+    ASSERT_TRUE(fs::exists(file)) << seed;
+    coverage_error.push_back(ReadJson(file).at("per_seed").at(0).at("coverage_error").get<double>());
+  }
+  const std::string md = core::ReadFile(out / "tables.md");
+  EXPECT_NE(md.find("### Why: the guiding critic against what happened on pointmass-buffer"), std::string::npos) << md;
+  EXPECT_NE(md.find(fmt::format("| RS-Diffuser | `cvar:0.1` | 2 | ")), std::string::npos) << md;
+  EXPECT_NE(md.find(fmt::format("| {:.3f} ± {:.3f} |", risk::Mean(coverage_error), risk::StdDev(coverage_error))),
+            std::string::npos) << md;
+  const nlohmann::json tables = ReadJson(out / "tables.json");
+  for (const nlohmann::json& row : tables.at("rows")) {
+    EXPECT_EQ(row.at("calibration").at("seeds"), nlohmann::json({0, 1})) << row.at("risk");
+  }
+  // Checked once: a rerun does nothing.
+  ASSERT_EQ(RunRsd("suite run " + (dir / "checked.toml").string() + " --out " + out.string(), dir / "r3.log"), 0);
+  EXPECT_EQ(core::ReadFile(dir / "r3.log").find("calibrate"), std::string::npos) << core::ReadFile(dir / "r3.log");
+
+  // The earlier export (its suite file without the setting) takes the calibration of the same runs.
+  ASSERT_EQ(RunRsd("suite export " + out.string() + " " + exported.string(), dir / "e2.log"), 0)
+      << core::ReadFile(dir / "e2.log");
+  EXPECT_NE(core::ReadFile(dir / "e2.log").find("2 already there (kept; 2 of them gained records"), std::string::npos)
+      << core::ReadFile(dir / "e2.log");
+  EXPECT_TRUE(fs::exists(exported / "cells/pointmass-buffer/rs-diffuser/s1/eval/calibration/cvar_0.1.json"));
+  EXPECT_EQ(ReadJson(exported / "tables.json").at("rows"), tables.at("rows"));
+  EXPECT_EQ(core::ReadFile(exported / "suite.toml"), checked);
 }
 
 }  // namespace

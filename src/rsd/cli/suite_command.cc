@@ -105,10 +105,10 @@ void RegisterSuiteCommands(CLI::App& app, CommandRegistry& commands) {
   exp->add_option("to", *to, "folder to copy into (created; cells already finished there are kept)")->required();
   commands.Add(exp, [from, to] {
     const suite::SuiteExportSummary s = suite::ExportSuite(*from, *to);
-    std::cout << fmt::format("{} cells copied, {} already there (kept), {} not finished in {}\n{} of {} cells "
-                             "finished in {}\ntables: {}\n",
-                             s.copied, s.kept, s.unfinished, *from, s.report.cells_found, s.report.cells_total, *to,
-                             s.report.markdown.string());
+    std::cout << fmt::format("{} cells copied, {} already there (kept; {} of them gained records, e.g. a calibration), "
+                             "{} not finished in {}\n{} of {} cells finished in {}\ntables: {}\n",
+                             s.copied, s.kept, s.updated, s.unfinished, *from, s.report.cells_found,
+                             s.report.cells_total, *to, s.report.markdown.string());
   });
 }
 

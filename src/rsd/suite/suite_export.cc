@@ -1,5 +1,6 @@
 #include "rsd/suite/suite_export.h"
 
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,27 @@ std::vector<fs::path> Presets(const fs::path& root) {
   return presets;
 }
 
+// A suite file's text without its `[protocol] calibration = …` line: turning the critic check on
+// changes no cell's training or evaluation, so a folder exported before it merges with one after.
+std::string WithoutCalibrationSetting(const std::string& text) {
+  std::string kept;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const size_t start = line.find_first_not_of(" \t");
+    const bool setting = start != std::string::npos && line.compare(start, 11, "calibration") == 0 &&
+                         line.find('=', start) != std::string::npos;
+    if (!setting) kept += line + "\n";
+  }
+  return kept;
+}
+
+// Two finished cells hold the same training run when their train.json (its wall and CPU
+// seconds, written once when training ends) are identical; cells from two machines never are.
+bool SameTrainingRun(const fs::path& a, const fs::path& b) {
+  return fs::is_regular_file(a / "train.json") && fs::is_regular_file(b / "train.json") &&
+         core::ReadFile(a / "train.json") == core::ReadFile(b / "train.json");
+}
+
 void Copy(const fs::path& from, const fs::path& to) {
   core::CreateDirectories(to.parent_path());
   core::WriteFileAtomic(to, core::ReadFile(from));
@@ -61,7 +83,7 @@ SuiteExportSummary ExportSuite(const fs::path& from, const fs::path& to) {
 
   // Every refusal before the first write, so a refused export leaves TO as it was.
   if (fs::exists(to / "suite.toml")) {
-    RSD_CHECK(core::ReadFile(to / "suite.toml") == suite_text,
+    RSD_CHECK(WithoutCalibrationSetting(core::ReadFile(to / "suite.toml")) == WithoutCalibrationSetting(suite_text),
               "{} and {} were made by different suite files (their suite.toml differ): export into a new folder, or "
               "run the suite under one name", from.string(), to.string());
   }
@@ -83,11 +105,23 @@ SuiteExportSummary ExportSuite(const fs::path& from, const fs::path& to) {
       ++summary.unfinished;
       continue;
     }
+    const fs::path source = CellDir(from, c), target = CellDir(to, c);
     if (CellFinished(to, c)) {
       ++summary.kept;
+      if (SameTrainingRun(source, target)) {
+        bool added = false;
+        for (const fs::path& record : CellRecords(source)) {
+          if (record == "cell.json" || fs::exists(target / record)) continue;
+          Copy(source / record, target / record);
+          added = true;
+        }
+        if (added) {
+          Copy(source / "cell.json", target / "cell.json");
+          ++summary.updated;
+        }
+      }
       continue;
     }
-    const fs::path source = CellDir(from, c), target = CellDir(to, c);
     for (const fs::path& record : CellRecords(source)) Copy(source / record, target / record);
     ++summary.copied;
   }

@@ -8,9 +8,12 @@
 // only these records, so TO's tables are FROM's, and anyone can re-check a number from them.
 //
 // Merging: cells already finished in TO are kept as they are (nothing is overwritten), so exports
-// from several machines or sessions add up in one folder; `rsd suite run FILE --out TO` then treats
+// from several machines or sessions add up in one folder. One exception: when FROM's cell is the
+// same training run as TO's (identical train.json) and has records TO lacks — the critic's
+// calibration, checked after the cell was exported — those are added and its cell.json updated; `rsd suite run FILE --out TO` then treats
 // those cells as done and computes the rest from the same presets. Refused, before anything is
-// written: FROM without suite.toml, FROM and TO made by different suite files, or a preset that
+// written: FROM without suite.toml, FROM and TO made by different suite files (they may differ in
+// `[protocol] calibration`, which changes no cell; TO then takes FROM's file), or a preset that
 // differs between them (cells trained on different settings must not share a table).
 #pragma once
 
@@ -23,6 +26,7 @@ namespace rsd::suite {
 struct SuiteExportSummary {
   int copied = 0;      // finished cells copied into TO
   int kept = 0;        // finished in FROM, already finished in TO: left as they were
+  int updated = 0;     // of those, the same training run, with records TO lacked: those added
   int unfinished = 0;  // not finished in FROM: nothing copied
   SuiteReportFiles report;
 };

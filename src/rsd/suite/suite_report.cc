@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -47,6 +48,10 @@ struct Row {
   nlohmann::json options = nlohmann::json::array();
   // Learning curve: per protocol curve point, the values of the checkpoint nearest it, per seed.
   std::map<size_t, std::map<std::string, std::vector<double>>> curve;
+  // RS-Diffuser's critic calibration (eval/calibration/<risk>.json, `[protocol] calibration`): one
+  // per_seed entry per seed that has it, in calibration_seeds' order.
+  std::vector<int64_t> calibration_seeds;
+  std::vector<nlohmann::json> calibration;
 
   double Mean(const std::string& metric) const { return risk::Mean(values.at(metric)); }
   double Std(const std::string& metric) const { return risk::StdDev(values.at(metric)); }
@@ -148,6 +153,7 @@ class Report {
     md += NavigationTables();
     md += LocomotionTables();
     md += RiskSweepTables();
+    md += Goal();
     md += LearningCurves();
     md += Plots(files);
     md += Protocol();
@@ -195,6 +201,11 @@ class Report {
           row.train_wall_s.push_back(cell.at("train").at("wall_s").get<double>());
         }
         row.eval_wall_s.push_back(cell.at("eval").at("wall_s").get<double>());
+        const fs::path calibration = dir / "eval" / "calibration" / (eval::RiskFileStem(risk) + ".json");
+        if (fs::exists(calibration)) {
+          row.calibration_seeds.push_back(c.seed);
+          row.calibration.push_back(nlohmann::json::parse(core::ReadFile(calibration)).at("per_seed").at(0));
+        }
         row.steps.push_back(cell.at("steps").get<int64_t>());
         row.blas_kernel = e.value("blas_kernel", "");
         row.cpu = cell.value("cpu", "");
@@ -418,6 +429,29 @@ class Report {
                        violations_ordered, seeds);
   }
 
+  // `method`'s rows on `dataset` at the protocol's risks, sorted averse → seeking.
+  std::vector<const Row*> SweepRows(const std::string& dataset, const SuiteMethod& method) const {
+    std::vector<const Row*> rows;
+    for (const std::string& risk : spec_.protocol.risks) {
+      for (const Row& r : rows_) {
+        if (r.dataset == dataset && r.method == &method && r.risk == risk) rows.push_back(&r);
+      }
+    }
+    std::sort(rows.begin(), rows.end(),
+              [](const Row* a, const Row* b) { return AversionOrder(a->risk) < AversionOrder(b->risk); });
+    return rows;
+  }
+
+  // DialOrder of the sweep's means over seeds.
+  static std::pair<bool, bool> MeansOrder(const std::vector<const Row*>& rows) {
+    std::vector<double> cvar_means, violation_means;
+    for (const Row* r : rows) {
+      cvar_means.push_back(r->Mean("cvar_0.1"));
+      violation_means.push_back(r->Mean("violations"));
+    }
+    return DialOrder(cvar_means, violation_means);
+  }
+
   std::string RiskSweepTables() const {
     std::string md;
     for (const SuiteMethod& m : spec_.methods) {
@@ -425,15 +459,8 @@ class Report {
       for (const SuiteTask& task : spec_.tasks) {
         for (const std::string& q : task.qualities) {
           const std::string dataset = task.name + "-" + q;
-          std::vector<const Row*> rows;
-          for (const std::string& risk : spec_.protocol.risks) {
-            for (const Row& r : rows_) {
-              if (r.dataset == dataset && r.method == &m && r.risk == risk) rows.push_back(&r);
-            }
-          }
+          const std::vector<const Row*> rows = SweepRows(dataset, m);
           if (rows.empty()) continue;
-          std::sort(rows.begin(), rows.end(),
-                    [](const Row* a, const Row* b) { return AversionOrder(a->risk) < AversionOrder(b->risk); });
           const bool nav = IsNavigation(task.env);
           md += fmt::format("## Table 3: {} risk sweep on {}\n\n", Label(m), dataset);
           md += fmt::format("| risk (averse → seeking) | seeds | mean | median | CVaR_0.1 | violations / episode | {} |\n",
@@ -448,12 +475,7 @@ class Report {
                               ValueCell(r, "violations", 2, std::nullopt, std::nullopt, 0),
                               100 * r->Mean(nav ? "goal_reached" : "fell"));
           }
-          std::vector<double> cvar_means, violation_means;
-          for (const Row* r : rows) {
-            cvar_means.push_back(r->Mean("cvar_0.1"));
-            violation_means.push_back(r->Mean("violations"));
-          }
-          const auto [cvar_falls, violations_rise] = DialOrder(cvar_means, violation_means);
+          const auto [cvar_falls, violations_rise] = MeansOrder(rows);
           md += fmt::format("\nOrdered from risk-averse to risk-seeking: CVaR_0.1 {} and violations per episode {}.",
                             cvar_falls ? "falls (ordered)" : "does **not** fall monotonically",
                             violations_rise ? "rise (ordered)" : "do **not** rise monotonically");
@@ -461,6 +483,105 @@ class Report {
         }
       }
     }
+    return md;
+  }
+
+  // Issue #20's goal per dataset — the paper's RS-Diffuser row ahead of every baseline on CVaR_0.1,
+  // its risk sweep ordered — and, when the suite checked it, why not: the guiding critic's
+  // predictions against the returns that followed (eval/calibration.h). Guidance climbs the
+  // critic's quantiles, so a critic that misjudges the planner's own decisions cannot order the dial.
+  std::string Goal() const {
+    std::string md;
+    for (const SuiteTask& task : spec_.tasks) {
+      for (const std::string& q : task.qualities) {
+        const std::string dataset = task.name + "-" + q;
+        const SuiteMethod* paper_method = nullptr;
+        for (const SuiteMethod& m : spec_.methods) {
+          if (m.algo == "rs-diffuser" && !m.extra && !m.privileged && TableRow(dataset, m) != nullptr) {
+            paper_method = &m;
+            break;
+          }
+        }
+        if (paper_method == nullptr) continue;
+        const Row* ours = TableRow(dataset, *paper_method);
+        std::string ahead;
+        int baselines = 0;
+        for (const SuiteMethod& m : spec_.methods) {
+          if (m.algo == "rs-diffuser" || m.extra || m.privileged) continue;
+          const Row* r = TableRow(dataset, m);
+          if (r == nullptr) continue;
+          ++baselines;
+          if (r->Mean("cvar_0.1") > ours->Mean("cvar_0.1")) ahead += (ahead.empty() ? "" : ", ") + r->method->label;
+        }
+        const std::vector<const Row*> sweep = SweepRows(dataset, *paper_method);
+        const auto [cvar_falls, violations_rise] = MeansOrder(sweep);
+        const bool ordered = sweep.size() >= 2 && cvar_falls && violations_rise;
+        md += fmt::format("## The goal on {}\n\n", dataset);
+        md += fmt::format(
+            "{} (`{}`) ahead of every baseline on CVaR_0.1 and its risk sweep ordered (means over seeds): **{}** — "
+            "{}; sweep {}.\n\n",
+            paper_method->label, ours->risk,
+            !ahead.empty() || baselines == 0 ? "not met" : sweep.size() < 2 ? "half met" : ordered ? "met" : "not met",
+            baselines == 0  ? "no baseline finished yet"
+            : ahead.empty() ? fmt::format("ahead of every baseline that finished ({})", baselines)
+                            : "behind " + ahead,
+            sweep.size() < 2 ? "not run (one risk)" : ordered ? "ordered" : "not ordered");
+        md += CalibrationTable(dataset);
+      }
+    }
+    return md;
+  }
+
+  std::string CalibrationTable(const std::string& dataset) const {
+    std::string body, outside;
+    for (const SuiteMethod& m : spec_.methods) {
+      if (m.algo != "rs-diffuser") continue;
+      for (const Row* r : SweepRows(dataset, m)) {
+        if (r->calibration.empty()) continue;
+        std::map<std::string, std::vector<double>> v;
+        for (const nlohmann::json& c : r->calibration) {
+          v["decisions"].push_back(c.at("all_decisions").at("decisions").get<double>());
+          v["coverage_error"].push_back(c.at("coverage_error").get<double>());
+          v["first_predicted"].push_back(c.at("first_decision").at("predicted_cvar").get<double>());
+          v["first_realised"].push_back(c.at("first_decision").at("realised_cvar").get<double>());
+          v["all_predicted"].push_back(c.at("all_decisions").at("predicted_cvar").get<double>());
+          v["all_realised"].push_back(c.at("all_decisions").at("realised_cvar").get<double>());
+          v["rank"].push_back(c.at("rank_correlation_cvar").get<double>());
+        }
+        // Coverage of one level from n decisions has standard error ≤ sqrt(0.25 / n): a calibrated
+        // critic's mean error over the levels stays below four of them.
+        const double decisions = risk::Mean(v.at("decisions"));
+        const double band = 4 * std::sqrt(0.25 / std::max(1.0, decisions));
+        const double error = risk::Mean(v.at("coverage_error"));
+        body += fmt::format("| {} | `{}` | {} | {:.0f} | {} | {:.3f} | {} / {} | {} / {} | {} |\n", Label(m), r->risk,
+                            r->calibration.size(), decisions, OverSeeds(v.at("coverage_error"), 3), band,
+                            OverSeeds(v.at("first_predicted"), 2), OverSeeds(v.at("first_realised"), 2),
+                            OverSeeds(v.at("all_predicted"), 2), OverSeeds(v.at("all_realised"), 2),
+                            OverSeeds(v.at("rank"), 2));
+        if (error > band) {
+          outside += fmt::format("{}{} `{}` ({:.3f} > {:.3f})", outside.empty() ? "" : ", ", m.label, r->risk, error, band);
+        }
+      }
+    }
+    if (body.empty()) {
+      return spec_.protocol.calibration
+                 ? "No critic calibration recorded yet (the cells that have weights get it from `rsd suite run`).\n\n"
+                 : "The suite did not check the guiding critic: `[protocol] calibration = true` and `rsd suite run` "
+                   "add the check to every RS-Diffuser cell that still has its weights.\n\n";
+    }
+    std::string md = fmt::format("### Why: the guiding critic against what happened on {}\n\n", dataset);
+    md += "| method | risk | seeds | decisions / seed | coverage error | calibrated below | CVaR_0.1 at the first "
+          "decision: predicted / realised | CVaR_0.1 over all decisions: predicted / realised | rank correlation |\n"
+          "|---|---|---|---|---|---|---|---|---|\n";
+    md += body;
+    md += "\nAt every decision the critic's quantiles of the plan that was executed are compared with the discounted "
+          "return-to-go that followed it (the critic's own target, eq. 6; `rsd eval --calibration`). Coverage error: "
+          "mean over the quantile levels τ_i of |P(G ≤ z_i) − τ_i|, below 4·sqrt(0.25 / decisions) for a calibrated "
+          "critic. Predicted above realised: the critic is optimistic about the tail guidance climbs. Rank "
+          "correlation: Spearman of each decision's predicted CVaR_0.1 against its return — whether the critic tells "
+          "the risky decisions from the rest. Units: discounted returns-to-go, not the episode returns above.\n\n";
+    md += outside.empty() ? "Every row is inside its calibrated band.\n\n"
+                          : "Outside the calibrated band: " + outside + ".\n\n";
     return md;
   }
 
@@ -650,6 +771,9 @@ class Report {
                       {"train_resumed_seeds", r.train_resumed_seeds},
                       {"eval_wall_s", r.eval_wall_s}, {"blas_kernel", r.blas_kernel}, {"cpu", r.cpu},
                       {"options", r.options},      {"paper", p},                 {"curve", curve}});
+      if (!r.calibration.empty()) {  // the "Why" table's sources, seed by seed
+        rows.back()["calibration"] = {{"seeds", r.calibration_seeds}, {"per_seed", r.calibration}};
+      }
     }
     return {{"cells_finished", found_},
             {"cells", cells_.size()},
@@ -658,6 +782,7 @@ class Report {
               {"eval_seed", spec_.protocol.eval_seed},
               {"risks", spec_.protocol.risks},
               {"curve", spec_.protocol.curve},
+              {"calibration", spec_.protocol.calibration},
               {"checkpoint", "final"}}},
             {"rows", rows}};
   }

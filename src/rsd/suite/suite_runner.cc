@@ -7,6 +7,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <fstream>
@@ -21,6 +22,7 @@
 #include "rsd/core/child_process.h"
 #include "rsd/core/error.h"
 #include "rsd/core/machine.h"
+#include "rsd/eval/report.h"
 #include "rsd/suite/suite_lock.h"
 
 namespace fs = std::filesystem;
@@ -49,8 +51,18 @@ std::string Quoted(const std::vector<std::string>& argv) {
 }
 
 // What one child process is doing.
-enum class Stage { kCollect, kTrain, kEval };
-const char* StageName(Stage s) { return s == Stage::kCollect ? "collect" : s == Stage::kTrain ? "train" : "eval"; }
+// kCalibrate: a finished RS-Diffuser cell's final evaluation again with `--calibration`, for a
+// cell that finished before the suite asked for the check (the evaluation repeats bit for bit).
+enum class Stage { kCollect, kTrain, kEval, kCalibrate };
+const char* StageName(Stage s) {
+  switch (s) {
+    case Stage::kCollect: return "collect";
+    case Stage::kTrain: return "train";
+    case Stage::kEval: return "eval";
+    case Stage::kCalibrate: return "calibrate";
+  }
+  return "?";
+}
 
 struct Job {
   Stage stage;
@@ -227,7 +239,11 @@ class Runner {
       const SuiteCell& c = cells_[i];
       if (failed_cells_.count(i) || IsRunning(Stage::kTrain, i)) continue;
       const fs::path dir = CellDir(options_.out, c);
-      if (CellFinished(options_.out, c)) continue;
+      if (CellFinished(options_.out, c)) {
+        if (!NeedsCalibration(c)) continue;
+        Start(Stage::kCalibrate, i, {FinalEval(c)}, dir / "eval.log");
+        return true;
+      }
       const size_t d = DatasetIndex(c.dataset_id);
       if (failed_datasets_.count(d)) {
         failed_cells_[i] = failed_datasets_[d];
@@ -287,22 +303,42 @@ class Runner {
     running_.back().resumed_from_step = resumed_from;
   }
 
-  // The final checkpoint under the protocol's risks, then the learning-curve checkpoints.
-  void StartEval(size_t i) {
-    const SuiteCell& c = cells_[i];
-    const fs::path dir = CellDir(options_.out, c);
-    const std::vector<std::string> base = {rsd_.string(), "eval", "--run", dir.string(), "--env", c.task->env,
-                                           "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
-                                           std::to_string(spec_.protocol.eval_seed),
-                                           "--jobs", "1", "--threads", "1"};  // the cells are the suite's parallelism
-    std::vector<std::string> final_eval = base;
+  // `rsd eval` of a cell under the protocol's episodes and seed, single-threaded.
+  std::vector<std::string> EvalCommand(const SuiteCell& c) const {
+    return {rsd_.string(), "eval", "--run", CellDir(options_.out, c).string(), "--env", c.task->env,
+            "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
+            std::to_string(spec_.protocol.eval_seed),
+            "--jobs", "1", "--threads", "1"};  // the cells are the suite's parallelism
+  }
+
+  // The final checkpoint under the protocol's risks (and the critic's calibration when asked).
+  std::vector<std::string> FinalEval(const SuiteCell& c) const {
+    std::vector<std::string> final_eval = EvalCommand(c);
     if (c.method->algo == "rs-diffuser") {
       std::string risks;
       for (const std::string& r : spec_.protocol.risks) risks += (risks.empty() ? "" : ",") + r;
       final_eval.insert(final_eval.end(), {"--risk", risks, "--no-reference"});
+      if (spec_.protocol.calibration) final_eval.push_back("--calibration");
     }
     final_eval.insert(final_eval.end(), c.method->eval_args.begin(), c.method->eval_args.end());
-    std::vector<std::vector<std::string>> commands = {final_eval};
+    return final_eval;
+  }
+
+  // A finished RS-Diffuser cell without the calibration the suite asks for, whose weights are
+  // still here (an exported cell has none: it keeps its tables, without the check).
+  bool NeedsCalibration(const SuiteCell& c) const {
+    if (!spec_.protocol.calibration || c.method->algo != "rs-diffuser") return false;
+    const fs::path dir = CellDir(options_.out, c);
+    return !fs::exists(dir / "eval" / "calibration" / (eval::RiskFileStem(spec_.protocol.risks.front()) + ".json")) &&
+           agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed));
+  }
+
+  // The final checkpoint, then the learning-curve checkpoints.
+  void StartEval(size_t i) {
+    const SuiteCell& c = cells_[i];
+    const fs::path dir = CellDir(options_.out, c);
+    const std::vector<std::string> base = EvalCommand(c);
+    std::vector<std::vector<std::string>> commands = {FinalEval(c)};
     const std::vector<int64_t> saved = agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed));
     std::vector<int64_t> curve_steps;
     for (double f : spec_.protocol.curve) {
@@ -368,6 +404,12 @@ class Runner {
     const SuiteCell& c = cells_[job.index];
     const fs::path dir = CellDir(options_.out, c);
     const nlohmann::json stage = {{"wall_s", wall}, {"cpu_s", cpu}, {"log", job.log.filename().string()}};
+    if (job.stage == Stage::kCalibrate) {  // the cell's record gains the check's cost, nothing else changes
+      nlohmann::json cell = nlohmann::json::parse(core::ReadFile(dir / "cell.json"));
+      cell["calibration"] = stage;
+      core::WriteFileAtomic(dir / "cell.json", cell.dump(2) + "\n");
+      return;
+    }
     if (job.stage == Stage::kTrain) {
       nlohmann::json train = stage;
       train["resumed_from_step"] = job.resumed_from_step;
@@ -452,12 +494,16 @@ class Runner {
       const double age = std::chrono::duration<double>(Clock::now() - j.started).count();
       const std::string what = j.stage == Stage::kCollect ? datasets_[j.index].id : cells_[j.index].id;
       running += fmt::format("{}{} {} {}", running.empty() ? "" : ", ", StageName(j.stage), what, Duration(age));
-      left -= std::min(age, left);
+      if (j.stage != Stage::kCalibrate) left -= std::min(age, left);  // a check is not in the cells' estimates
     }
     const std::string eta = known ? "≈ " + Duration(left / std::max(1, options_.jobs)) : "after the first cell";
+    // Running cells are among the waiting ones; a collection or a calibration check is not a cell.
+    const int cells_running = static_cast<int>(std::count_if(running_.begin(), running_.end(), [](const Job& j) {
+      return j.stage == Stage::kTrain || j.stage == Stage::kEval;
+    }));
     std::cout << fmt::format("[{}] cells: {} done, {} running, {} left ({} failed); ETA {} | {}\n",
                              Duration(std::chrono::duration<double>(Clock::now() - start_).count()), finished,
-                             running_.size(), waiting - static_cast<int>(running_.size()), failed_cells_.size(), eta,
+                             cells_running, waiting - cells_running, failed_cells_.size(), eta,
                              running.empty() ? "idle" : running);
     std::cout.flush();
   }

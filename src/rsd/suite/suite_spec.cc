@@ -208,13 +208,14 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
   }
   if (spec.seeds.empty()) spec.seeds = {0};
   if (const toml::table* p = SubTable(root, "protocol", "file")) {
-    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks", "curve"});
+    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks", "curve", "calibration"});
     spec.protocol.episodes = static_cast<int>(Integer(*p, "episodes", "[protocol]", 100));
     RSD_CHECK(spec.protocol.episodes >= 1, "suite [protocol]: episodes must be at least 1");
     const int64_t eval_seed = Integer(*p, "eval_seed", "[protocol]", 1000);
     RSD_CHECK(eval_seed >= 0, "suite [protocol]: eval_seed must be ≥ 0");
     spec.protocol.eval_seed = static_cast<uint64_t>(eval_seed);
     spec.protocol.risks = Strings(*p, "risks", "[protocol]", spec.protocol.risks);
+    spec.protocol.calibration = Boolean(*p, "calibration", "[protocol]", false);
     RSD_CHECK(!spec.protocol.risks.empty(), "suite [protocol]: risks lists no risk (e.g. [\"cvar:0.1\"])");
     for (const std::string& r : spec.protocol.risks) risk::ParseRisk(r);  // a bad spec fails before any work
     if (const toml::node* curve = p->get("curve")) {

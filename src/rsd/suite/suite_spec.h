@@ -66,6 +66,11 @@ struct SuiteProtocol {
   // nearest each is evaluated too (RS-Diffuser at its first risk), so a reader sees whether a method
   // was still improving. Reported beside the final checkpoint, never instead of it.
   std::vector<double> curve;
+  // RS-Diffuser's guiding critic checked against what happened (`rsd eval --calibration` on the
+  // final checkpoint): its predicted quantiles at every decision against the returns that
+  // followed. The report's "Why" section reads it: the measurement issue #20 asks for when the
+  // method trails a baseline. Evaluations stay the same; the check adds a little eval time.
+  bool calibration = false;
 };
 
 struct SuiteSpec {
