@@ -475,7 +475,7 @@ eval_args = ["--steps", "2", "--candidates", "1"]
   std::string plain = TwoStepSuite(dir / "pm.h5") + methods;
   const size_t protocol = plain.find("[protocol]\n") + std::string("[protocol]\n").size();
   std::string checked = plain;
-  checked.insert(protocol, "calibration = true\n");
+  checked.insert(protocol, "# the critic against what happened\ncalibration = true\n");
   core::WriteFileAtomic(dir / "plain.toml", plain);
   core::WriteFileAtomic(dir / "checked.toml", checked);
   const fs::path out = dir / "out", exported = dir / "exported";

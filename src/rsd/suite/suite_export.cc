@@ -43,15 +43,16 @@ std::vector<fs::path> Presets(const fs::path& root) {
   return presets;
 }
 
-// A suite file's text without its `[protocol] calibration = …` line: turning the critic check on
-// changes no cell's training or evaluation, so a folder exported before it merges with one after.
+// A suite file's text without blank lines, whole-line comments and its `[protocol] calibration = …`
+// line: turning the critic check on changes no cell's training or evaluation, so a folder exported
+// before it merges with one after.
 std::string WithoutCalibrationSetting(const std::string& text) {
   std::string kept;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
-    const size_t start = line.find_first_not_of(" \t");
-    const bool setting = start != std::string::npos && line.compare(start, 11, "calibration") == 0 &&
-                         line.find('=', start) != std::string::npos;
+    const size_t start = line.find_first_not_of(" \t\r");
+    if (start == std::string::npos || line[start] == '#') continue;
+    const bool setting = line.compare(start, 11, "calibration") == 0 && line.find('=', start) != std::string::npos;
     if (!setting) kept += line + "\n";
   }
   return kept;

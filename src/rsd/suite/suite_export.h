@@ -13,7 +13,7 @@
 // calibration, checked after the cell was exported — those are added and its cell.json updated; `rsd suite run FILE --out TO` then treats
 // those cells as done and computes the rest from the same presets. Refused, before anything is
 // written: FROM without suite.toml, FROM and TO made by different suite files (they may differ in
-// `[protocol] calibration`, which changes no cell; TO then takes FROM's file), or a preset that
+// comments and `[protocol] calibration`, which change no cell; TO then takes FROM's file), or a preset that
 // differs between them (cells trained on different settings must not share a table).
 #pragma once
 
