@@ -474,6 +474,7 @@ eval_args = ["--steps", "2", "--candidates", "1"]
 )", RSD_SOURCE_DIR);
   std::string plain = TwoStepSuite(dir / "pm.h5") + methods;
   const size_t protocol = plain.find("[protocol]\n") + std::string("[protocol]\n").size();
+  plain.insert(protocol, "risks = [\"cvar:0.1\", \"mean\"]\n");
   std::string checked = plain;
   checked.insert(protocol, "# the critic against what happened\ncalibration = true\n");
   core::WriteFileAtomic(dir / "plain.toml", plain);
@@ -519,6 +520,20 @@ eval_args = ["--steps", "2", "--candidates", "1"]
   for (const nlohmann::json& row : tables.at("rows")) {
     EXPECT_EQ(row.at("calibration").at("seeds"), nlohmann::json({0, 1})) << row.at("risk");
   }
+  // Does averse guidance score the tail higher than neutral guidance on the critic's own quantiles?
+  // Counted from the two seeds' first-decision predictions under each risk.
+  int higher = 0;
+  for (const char* seed : {"s0", "s1"}) {
+    const fs::path calibration = out / "cells/pointmass-buffer/rs-diffuser" / seed / "eval/calibration";
+    const auto predicted = [&](const char* stem) {
+      return ReadJson(calibration / (std::string(stem) + ".json")).at("per_seed").at(0).at("first_decision")
+          .at("predicted_cvar").get<double>();
+    };
+    higher += predicted("cvar_0.1") >= predicted("mean") ? 1 : 0;
+  }
+  EXPECT_NE(md.find(fmt::format("RS-Diffuser: guided by `cvar:0.1`, the first executed plan's predicted CVaR_0.1 is at "
+                                "least that of the `mean`-guided plan in {} of 2 seeds", higher)),
+            std::string::npos) << md;
   // Checked once: a rerun does nothing.
   ASSERT_EQ(RunRsd("suite run " + (dir / "checked.toml").string() + " --out " + out.string(), dir / "r3.log"), 0);
   EXPECT_EQ(core::ReadFile(dir / "r3.log").find("calibrate"), std::string::npos) << core::ReadFile(dir / "r3.log");

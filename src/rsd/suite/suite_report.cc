@@ -532,10 +532,46 @@ class Report {
     return md;
   }
 
+  // Does guidance climb what it aims at, on the critic's own terms? Per seed with both checks, the
+  // first executed plan's predicted CVaR_0.1 under the sweep's most averse risk against under
+  // `mean` (same start states, same critic): guiding by the tail should score the tail higher.
+  std::string GuidanceClimbs(const std::string& dataset, const SuiteMethod& m) const {
+    const std::vector<const Row*> rows = SweepRows(dataset, m);
+    const Row* neutral = nullptr;
+    for (const Row* r : rows) {
+      if (r->risk == "mean") neutral = r;
+    }
+    if (rows.empty() || neutral == nullptr || rows.front() == neutral) return "";
+    const Row* averse = rows.front();
+    const auto predicted = [](const nlohmann::json& c) {
+      return c.at("first_decision").at("predicted_cvar").get<double>();
+    };
+    std::vector<double> a, n;
+    int higher = 0;
+    for (size_t i = 0; i < averse->calibration_seeds.size(); ++i) {
+      const auto at = std::find(neutral->calibration_seeds.begin(), neutral->calibration_seeds.end(),
+                                averse->calibration_seeds[i]);
+      if (at == neutral->calibration_seeds.end()) continue;
+      a.push_back(predicted(averse->calibration[i]));
+      n.push_back(predicted(neutral->calibration[static_cast<size_t>(at - neutral->calibration_seeds.begin())]));
+      higher += a.back() >= n.back() ? 1 : 0;
+    }
+    if (a.empty()) return "";
+    const int seeds = static_cast<int>(a.size());
+    return fmt::format(
+        "{}: guided by `{}`, the first executed plan's predicted CVaR_0.1 is at least that of the `mean`-guided "
+        "plan in {} of {} seeds ({} against {}){}.\n\n",
+        m.label, averse->risk, higher, seeds, Minus(fmt::format("{:.2f}", risk::Mean(a))),
+        Minus(fmt::format("{:.2f}", risk::Mean(n))),
+        2 * higher < seeds ? " — on the critic's own quantiles, risk-averse guidance does not raise the tail it climbs"
+                           : "");
+  }
+
   std::string CalibrationTable(const std::string& dataset) const {
-    std::string body, outside;
+    std::string body, outside, climbs;
     for (const SuiteMethod& m : spec_.methods) {
       if (m.algo != "rs-diffuser") continue;
+      climbs += GuidanceClimbs(dataset, m);
       for (const Row* r : SweepRows(dataset, m)) {
         if (r->calibration.empty()) continue;
         std::map<std::string, std::vector<double>> v;
@@ -582,7 +618,7 @@ class Report {
           "the risky decisions from the rest. Units: discounted returns-to-go, not the episode returns above.\n\n";
     md += outside.empty() ? "Every row is inside its calibrated band.\n\n"
                           : "Outside the calibrated band: " + outside + ".\n\n";
-    return md;
+    return md + climbs;
   }
 
   // CVaR_0.1 and mean at each learning-curve point and at the end: was a method still improving?
