@@ -155,6 +155,18 @@ int ProcessesMentioning(const std::string& text) {
   return n;
 }
 
+// A tiny RS-Diffuser row (the paper's inference: one guided plan) for the suites below.
+std::string TinyRsDiffuserMethod() {
+  return fmt::format(R"(
+[methods.rs-diffuser]
+label = "RS-Diffuser"
+config = "{}/configs/{{task}}_cpu.toml"
+train_set = ["train.batch=8", "model.horizon=4", "model.planner_d_model=16", "model.critic_d_model=16",
+             "train.checkpoint_every=2", "model.ranking_critic=none"]
+eval_args = ["--steps", "2", "--candidates", "1"]
+)", RSD_SOURCE_DIR);
+}
+
 // A tiny suite: CQL and RS-Diffuser, two seeds, a few steps, on `data` (collected when empty).
 std::string TinySuite(const std::string& data, int cql_steps = 4, const std::string& cql_extra = "") {
   std::string toml = R"(
@@ -176,14 +188,8 @@ label = "CQL"
 config = "{}/configs/baselines/cql_{{task}}_cpu.toml"
 train_set = ["cql.hidden=16", "train.batch=16", "train.checkpoint_every=2"{}]
 steps = {{ pointmass = {} }}
-[methods.rs-diffuser]
-label = "RS-Diffuser"
-config = "{}/configs/{{task}}_cpu.toml"
-train_set = ["train.batch=8", "model.horizon=4", "model.planner_d_model=16", "model.critic_d_model=16",
-             "train.checkpoint_every=2", "model.ranking_critic=none"]
-eval_args = ["--steps", "2", "--candidates", "1"]
-)", RSD_SOURCE_DIR, cql_extra, cql_steps, RSD_SOURCE_DIR);
-  return toml;
+)", RSD_SOURCE_DIR, cql_extra, cql_steps);
+  return toml + TinyRsDiffuserMethod();
 }
 
 nlohmann::json ReadJson(const fs::path& path) { return nlohmann::json::parse(core::ReadFile(path)); }
@@ -464,15 +470,7 @@ train_set = ["owcpg.hidden=16", "train.batch=16", "train.checkpoint_every=2"]
 TEST(SuiteRun, CalibrationChecksTheCriticOfFinishedCellsAndReachesTheReportAndTheExport) {
   testing::TempDir dir;
   ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
-  const std::string methods = fmt::format(R"(
-[methods.rs-diffuser]
-label = "RS-Diffuser"
-config = "{}/configs/{{task}}_cpu.toml"
-train_set = ["train.batch=8", "model.horizon=4", "model.planner_d_model=16", "model.critic_d_model=16",
-             "train.checkpoint_every=2", "model.ranking_critic=none"]
-eval_args = ["--steps", "2", "--candidates", "1"]
-)", RSD_SOURCE_DIR);
-  std::string plain = TwoStepSuite(dir / "pm.h5") + methods;
+  std::string plain = TwoStepSuite(dir / "pm.h5") + TinyRsDiffuserMethod();
   const size_t protocol = plain.find("[protocol]\n") + std::string("[protocol]\n").size();
   plain.insert(protocol, "risks = [\"cvar:0.1\", \"mean\"]\n");
   std::string checked = plain;
