@@ -258,19 +258,29 @@ class Report {
   // Where the paper's RS-Diffuser row stands on CVaR_0.1 among the paper's baselines on one
   // dataset (mean over each row's finished seeds): the comparison the paper's claim rests on, in
   // one sentence. Empty while the row or every baseline is missing.
-  std::string Standing(const std::string& dataset) const {
+  // The paper's comparison on one dataset: its RS-Diffuser row (the first that is neither extra nor
+  // privileged; null while unfinished) and the baselines' rows that finished.
+  struct PaperComparison {
     const Row* ours = nullptr;
     std::vector<const Row*> baselines;
+  };
+  PaperComparison PaperRows(const std::string& dataset) const {
+    PaperComparison p;
     for (const SuiteMethod& m : spec_.methods) {
       if (m.extra || m.privileged) continue;
       const Row* r = TableRow(dataset, m);
       if (r == nullptr) continue;
       if (m.algo == "rs-diffuser") {
-        if (ours == nullptr) ours = r;
+        if (p.ours == nullptr) p.ours = r;
       } else {
-        baselines.push_back(r);
+        p.baselines.push_back(r);
       }
     }
+    return p;
+  }
+
+  std::string Standing(const std::string& dataset) const {
+    auto [ours, baselines] = PaperRows(dataset);
     if (ours == nullptr || baselines.empty()) return "";
     std::sort(baselines.begin(), baselines.end(),
               [](const Row* a, const Row* b) { return a->Mean("cvar_0.1") > b->Mean("cvar_0.1"); });
@@ -495,22 +505,13 @@ class Report {
     for (const SuiteTask& task : spec_.tasks) {
       for (const std::string& q : task.qualities) {
         const std::string dataset = task.name + "-" + q;
-        const SuiteMethod* paper_method = nullptr;
-        for (const SuiteMethod& m : spec_.methods) {
-          if (m.algo == "rs-diffuser" && !m.extra && !m.privileged && TableRow(dataset, m) != nullptr) {
-            paper_method = &m;
-            break;
-          }
-        }
-        if (paper_method == nullptr) continue;
-        const Row* ours = TableRow(dataset, *paper_method);
+        const PaperComparison paper = PaperRows(dataset);
+        if (paper.ours == nullptr) continue;
+        const Row* ours = paper.ours;
+        const SuiteMethod* paper_method = ours->method;
         std::string ahead;
-        int baselines = 0;
-        for (const SuiteMethod& m : spec_.methods) {
-          if (m.algo == "rs-diffuser" || m.extra || m.privileged) continue;
-          const Row* r = TableRow(dataset, m);
-          if (r == nullptr) continue;
-          ++baselines;
+        const int baselines = static_cast<int>(paper.baselines.size());
+        for (const Row* r : paper.baselines) {
           if (r->Mean("cvar_0.1") > ours->Mean("cvar_0.1")) ahead += (ahead.empty() ? "" : ", ") + r->method->label;
         }
         const std::vector<const Row*> sweep = SweepRows(dataset, *paper_method);
