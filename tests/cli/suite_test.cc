@@ -15,7 +15,10 @@
 //     of another suite file is refused without a write;
 //   - a selection (--methods, --seeds) runs only its cells into the whole suite's folder;
 //   - the critic's calibration, asked for after cells finished, is added to them without changing
-//     their evaluations, and reaches the report and an earlier export.
+//     their evaluations, and reaches the report and an earlier export;
+//   - guidance scales, asked for after cells finished, evaluate each finished RS-Diffuser cell at
+//     every scale (w = 0 unguided) into eval/scale_<w>/ without changing its table evaluation, and
+//     the report's guidance-scale table is the mean over those files beside the preset's scale.
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -71,6 +74,10 @@ TEST(SuiteSpec, MistakesAreErrorsThatNameTheKey) {
                 .find("one dataset recipe"),
             std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\nrisks = [\"cvar:7\"]\n"), "");
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\nguidance_scales = [3, -1]\n").find("≥ 0"), std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\nguidance_scales = [3, 3]\n").find("twice"), std::string::npos);
+  EXPECT_EQ(suite::ParseSuite(std::string(kMinimal) + "[protocol]\nguidance_scales = [0, 2.5]\n", "t").protocol
+                .guidance_scales, (std::vector<double>{0.0, 2.5}));
   EXPECT_NE(ErrorOf("[tasks.p]\nenv = \"risky-pointmass\"\n[methods.cql]\nconfig = \"c\"\n").find("'steps' is required"),
             std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "[suite]\nseeds = [1, 1]\n").find("twice"), std::string::npos);
@@ -544,6 +551,86 @@ TEST(SuiteRun, CalibrationChecksTheCriticOfFinishedCellsAndReachesTheReportAndTh
   EXPECT_TRUE(fs::exists(exported / "cells/pointmass-buffer/rs-diffuser/s1/eval/calibration/cvar_0.1.json"));
   EXPECT_EQ(ReadJson(exported / "tables.json").at("rows"), tables.at("rows"));
   EXPECT_EQ(core::ReadFile(exported / "suite.toml"), checked);
+}
+
+// "−1.23 ± 0.45": the report's mean ± std over seeds of `values`.
+std::string MeanStd(const std::vector<double>& values) {
+  std::string text = fmt::format("{:.2f} ± {:.2f}", risk::Mean(values), risk::StdDev(values));
+  if (text.rfind('-', 0) == 0) text = "−" + text.substr(1);
+  return text;
+}
+
+TEST(SuiteRun, GuidanceScalesEvaluateFinishedCellsAtEachScaleAndReachTheReport) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
+  std::string plain = TwoStepSuite(dir / "pm.h5") + TinyRsDiffuserMethod();
+  const size_t protocol = plain.find("[protocol]\n") + std::string("[protocol]\n").size();
+  std::string scaled = plain;
+  scaled.insert(protocol, "calibration = true\nguidance_scales = [0, 3]\n");
+  core::WriteFileAtomic(dir / "plain.toml", plain);
+  core::WriteFileAtomic(dir / "scaled.toml", scaled);
+  const fs::path out = dir / "out";
+  ASSERT_EQ(RunRsd("suite run " + (dir / "plain.toml").string() + " --out " + out.string(), dir / "r1.log"), 0)
+      << core::ReadFile(dir / "r1.log");
+  const fs::path cells = out / "cells/pointmass-buffer/rs-diffuser";
+  const nlohmann::json eval_before = ReadJson(cells / "s0/eval/cvar_0.1.json");
+  const nlohmann::json cell_before = ReadJson(cells / "s0/cell.json");
+  EXPECT_EQ(core::ReadFile(out / "tables.md").find("### Guidance scale"), std::string::npos);
+
+  ASSERT_EQ(RunRsd("suite run " + (dir / "scaled.toml").string() + " --out " + out.string(), dir / "r2.log"), 0)
+      << core::ReadFile(dir / "r2.log");
+  const std::string r2 = core::ReadFile(dir / "r2.log");
+  EXPECT_NE(r2.find("done: scales pointmass-buffer/rs-diffuser/s0"), std::string::npos) << r2;
+  EXPECT_NE(r2.find("2 of 2 cells done (0 this run)"), std::string::npos) << r2;
+  // The table's evaluation is untouched; the record gains the diagnostics' costs only.
+  nlohmann::json before_seed = eval_before.at("per_seed").at(0);
+  nlohmann::json after_seed = ReadJson(cells / "s0/eval/cvar_0.1.json").at("per_seed").at(0);
+  before_seed.erase("seconds");
+  after_seed.erase("seconds");
+  EXPECT_EQ(before_seed, after_seed);
+  nlohmann::json cell_after = ReadJson(cells / "s0/cell.json");
+  ASSERT_TRUE(cell_after.contains("guidance_scales"));
+  cell_after.erase("guidance_scales");
+  cell_after.erase("calibration");
+  EXPECT_EQ(cell_after, cell_before);
+  // w = 0 is the planner alone (risk none), w = 3 the first risk at that scale, each with the check.
+  std::map<std::string, std::vector<double>> cvar, predicted;
+  for (const char* seed : {"s0", "s1"}) {
+    for (const auto& [folder, stem] : {std::pair{"scale_0", "none"}, std::pair{"scale_3", "cvar_0.1"}}) {
+      const fs::path file = cells / seed / "eval" / folder / (std::string(stem) + ".json");
+      ASSERT_TRUE(fs::exists(file)) << file;
+      const nlohmann::json e = ReadJson(file);
+      EXPECT_EQ(e.at("scale").get<double>(), std::string(folder) == "scale_0" ? 0.0 : 3.0) << file;
+      cvar[folder].push_back(e.at("per_seed").at(0).at("cvar_0.1").get<double>());
+      const fs::path check = cells / seed / "eval" / folder / "calibration" / (std::string(stem) + ".json");
+      ASSERT_TRUE(fs::exists(check)) << check;
+      predicted[folder].push_back(
+          ReadJson(check).at("per_seed").at(0).at("first_decision").at("predicted_cvar").get<double>());
+    }
+  }
+  const std::string md = core::ReadFile(out / "tables.md");
+  EXPECT_NE(md.find("### Guidance scale on pointmass-buffer"), std::string::npos) << md;
+  EXPECT_NE(md.find("| RS-Diffuser | 0 (no guidance) | 2 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| RS-Diffuser | 3 | 2 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| RS-Diffuser | 10 (preset) | 2 | "), std::string::npos) << md;
+  for (const char* folder : {"scale_0", "scale_3"}) {
+    EXPECT_NE(md.find(" | " + MeanStd(cvar[folder]) + " | "), std::string::npos) << folder << "\n" << md;
+    EXPECT_NE(md.find("| " + MeanStd(predicted[folder]) + " / "), std::string::npos) << folder << "\n" << md;
+  }
+  EXPECT_NE(md.find("steps (" ), std::string::npos) << "the data's risky-region line\n" << md;
+  const nlohmann::json tables = ReadJson(out / "tables.json");
+  EXPECT_EQ(tables.at("protocol").at("guidance_scales"), nlohmann::json({0.0, 3.0}));
+  bool found = false;
+  for (const nlohmann::json& row : tables.at("rows")) {
+    if (!row.contains("guidance_scales")) continue;
+    found = true;
+    EXPECT_EQ(row.at("guidance_scales").at(1).at("scale").get<double>(), 3.0);
+    EXPECT_EQ(row.at("guidance_scales").at(1).at("values").at("cvar_0.1"), nlohmann::json(cvar["scale_3"]));
+  }
+  EXPECT_TRUE(found);
+  // Evaluated once: a rerun does nothing.
+  ASSERT_EQ(RunRsd("suite run " + (dir / "scaled.toml").string() + " --out " + out.string(), dir / "r3.log"), 0);
+  EXPECT_EQ(core::ReadFile(dir / "r3.log").find("scales"), std::string::npos) << core::ReadFile(dir / "r3.log");
 }
 
 }  // namespace

@@ -60,11 +60,14 @@ struct EvalArgs {
   int64_t checkpoint = 0;  // 0: each seed's latest checkpoint; else the one saved at that step
   int jobs = 0;  // (risk, seed) evaluations side by side; 0: as many as the cores hold at --threads each
   bool calibration = false;  // also write eval/calibration/<risk>.json (RS-Diffuser's critic, issue #20)
+  std::string out;  // "" : the folder EvalDir picks; else this evaluation's files go here
 };
 
 // Where one evaluation's files go: eval/ for the latest checkpoints (the run's result), a folder
-// per step for an earlier one, so a learning curve never overwrites the final figures.
+// per step for an earlier one, so a learning curve never overwrites the final figures; --out for a
+// diagnostic evaluation (another guidance scale) that must not replace the run's own figures.
 fs::path EvalDir(const fs::path& run, const EvalArgs& args) {
+  if (!args.out.empty()) return args.out;
   return args.checkpoint == 0 ? run / "eval" : run / "eval" / fmt::format("step_{:08d}", args.checkpoint);
 }
 
@@ -547,6 +550,9 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_flag("--calibration", args->calibration,
                 "also check the critic: its predicted return quantiles per plan against the discounted return that "
                 "followed (eval/calibration/<risk>.json, a table in report.md; RS-Diffuser runs)");
+  cmd->add_option("--out", args->out,
+                  "write this evaluation's files into this folder instead of RUN/eval (RUN/eval/step_N with "
+                  "--checkpoint); report.md keeps showing RUN/eval");
   cmd->add_option("--rank-with", args->rank_with,
                   "rank candidates with another run's critics (same data and horizon; seed S ranks for seed S)");
   commands.Add(cmd, [args, cmd] {

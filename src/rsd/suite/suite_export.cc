@@ -43,17 +43,23 @@ std::vector<fs::path> Presets(const fs::path& root) {
   return presets;
 }
 
-// A suite file's text without blank lines, whole-line comments and its `[protocol] calibration = …`
-// line: turning the critic check on changes no cell's training or evaluation, so a folder exported
-// before it merges with one after.
-std::string WithoutCalibrationSetting(const std::string& text) {
+// A suite file's text without blank lines, whole-line comments and its diagnostic settings
+// (`[protocol] calibration = …` and `guidance_scales = […]`, each on one line): turning a
+// diagnostic on changes no cell's training or table evaluation, so a folder exported before it
+// merges with one after.
+std::string WithoutDiagnosticSettings(const std::string& text) {
   std::string kept;
   std::istringstream lines(text);
   for (std::string line; std::getline(lines, line);) {
     const size_t start = line.find_first_not_of(" \t\r");
     if (start == std::string::npos || line[start] == '#') continue;
-    const bool setting = line.compare(start, 11, "calibration") == 0 && line.find('=', start) != std::string::npos;
-    if (!setting) kept += line + "\n";
+    bool diagnostic = false;
+    for (const std::string key : {"calibration", "guidance_scales"}) {
+      const size_t after = start + key.size();
+      diagnostic |= line.compare(start, key.size(), key) == 0 && line.find_first_not_of(" \t", after) != std::string::npos &&
+                    line[line.find_first_not_of(" \t", after)] == '=';
+    }
+    if (!diagnostic) kept += line + "\n";
   }
   return kept;
 }
@@ -84,7 +90,7 @@ SuiteExportSummary ExportSuite(const fs::path& from, const fs::path& to) {
 
   // Every refusal before the first write, so a refused export leaves TO as it was.
   if (fs::exists(to / "suite.toml")) {
-    RSD_CHECK(WithoutCalibrationSetting(core::ReadFile(to / "suite.toml")) == WithoutCalibrationSetting(suite_text),
+    RSD_CHECK(WithoutDiagnosticSettings(core::ReadFile(to / "suite.toml")) == WithoutDiagnosticSettings(suite_text),
               "{} and {} were made by different suite files (their suite.toml differ): export into a new folder, or "
               "run the suite under one name", from.string(), to.string());
   }

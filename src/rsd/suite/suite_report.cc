@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -30,6 +31,15 @@ using eval::IsNavigation;
 const std::vector<std::string> kMetrics = {"mean", "median", "cvar_0.1", "violations", "penalties", "goal_reached",
                                            "fell"};
 
+// One guidance scale of RS-Diffuser's first protocol risk (`[protocol] guidance_scales`): the
+// seeds evaluated there, their metrics and, with the critic check, the first decision's
+// predicted and realised CVaR_0.1.
+struct ScalePoint {
+  std::vector<int64_t> seeds;
+  std::map<std::string, std::vector<double>> values;  // metric → one value per seed
+  std::vector<double> first_predicted, first_realised;
+};
+
 // One row of a table: a method (at one risk) on one dataset, with its seeds' values.
 struct Row {
   std::string dataset;  // "<task>-<quality>"
@@ -52,6 +62,10 @@ struct Row {
   // per_seed entry per seed that has it, in calibration_seeds' order.
   std::vector<int64_t> calibration_seeds;
   std::vector<nlohmann::json> calibration;
+  // The guidance scale w the row was evaluated at (RS-Diffuser; NaN for a baseline), and, for its
+  // first protocol risk, the same checkpoints at the protocol's other scales (eval/scale_<w>/).
+  double scale = std::numeric_limits<double>::quiet_NaN();
+  std::map<double, ScalePoint> scales;
 
   double Mean(const std::string& metric) const { return risk::Mean(values.at(metric)); }
   double Std(const std::string& metric) const { return risk::StdDev(values.at(metric)); }
@@ -205,6 +219,28 @@ class Report {
         if (fs::exists(calibration)) {
           row.calibration_seeds.push_back(c.seed);
           row.calibration.push_back(nlohmann::json::parse(core::ReadFile(calibration)).at("per_seed").at(0));
+        }
+        if (e.contains("scale")) row.scale = e.at("scale").get<double>();
+        if (c.method->algo == "rs-diffuser" && risk == spec_.protocol.risks.front()) {
+          for (double w : spec_.protocol.guidance_scales) {
+            const fs::path at_w = dir / "eval" / GuidanceScaleDir(w);
+            const std::string stem = eval::RiskFileStem(GuidanceScaleRisk(w, risk));
+            if (!fs::exists(at_w / (stem + ".json"))) continue;
+            ScalePoint& point = row.scales[w];
+            point.seeds.push_back(c.seed);
+            const nlohmann::json ws = nlohmann::json::parse(core::ReadFile(at_w / (stem + ".json"))).at("per_seed").at(0);
+            for (const std::string& metric : kMetrics) point.values[metric].push_back(ws.at(metric).get<double>());
+            const fs::path check = at_w / "calibration" / (stem + ".json");
+            if (fs::exists(check)) {
+              const nlohmann::json first =
+                  nlohmann::json::parse(core::ReadFile(check)).at("per_seed").at(0).at("first_decision");
+              point.first_predicted.push_back(first.at("predicted_cvar").get<double>());
+              point.first_realised.push_back(first.at("realised_cvar").get<double>());
+            }
+          }
+        }
+        if (data_.count(c.dataset_id) == 0 && fs::exists(dir / "dataset.json")) {
+          data_[c.dataset_id] = nlohmann::json::parse(core::ReadFile(dir / "dataset.json"));
         }
         row.steps.push_back(cell.at("steps").get<int64_t>());
         row.blas_kernel = e.value("blas_kernel", "");
@@ -527,9 +563,84 @@ class Report {
             : ahead.empty() ? fmt::format("ahead of every baseline that finished ({})", baselines)
                             : "behind " + ahead,
             sweep.size() < 2 ? "not run (one risk)" : ordered ? "ordered" : "not ordered");
+        md += DataCoverage(dataset);
         md += CalibrationTable(dataset);
+        md += GuidanceScaleTable(dataset);
       }
     }
+    return md;
+  }
+
+  // What the critic's lower tail is learnt from: how often the behaviour data entered the risky
+  // region and was penalised there (the cells' dataset.json, written by rsd train).
+  std::string DataCoverage(const std::string& dataset) const {
+    const auto found = data_.find(dataset);
+    if (found == data_.end()) return "";
+    const nlohmann::json& d = found->second;
+    const auto count = [&](const char* key) { return d.value(key, int64_t{-1}); };
+    if (count("transitions") < 0 || count("violations") < 0 || count("penalties") < 0) return "";
+    const double transitions = static_cast<double>(std::max<int64_t>(1, count("transitions")));
+    std::string md = fmt::format(
+        "The data the critic learns the tail from: {} transitions in {} episodes; {} steps ({:.1f} %) in the risky "
+        "region",
+        count("transitions"), count("episodes"), count("violations"), 100.0 * static_cast<double>(count("violations")) / transitions);
+    if (count("episodes_with_violations") >= 0) md += fmt::format(", in {} episodes", count("episodes_with_violations"));
+    md += fmt::format("; {} penalties", count("penalties"));
+    if (count("episodes_with_penalties") >= 0) md += fmt::format(", in {} episodes", count("episodes_with_penalties"));
+    if (count("violations") > 0) {
+      md += fmt::format(" ({:.3f} per risky step)",
+                        static_cast<double>(count("penalties")) / static_cast<double>(count("violations")));
+    }
+    return md + ".\n\n";
+  }
+
+  // Issue #20's guidance-scale check: RS-Diffuser's first risk at the protocol's other scales
+  // beside the preset's (same checkpoints, episodes and penalty streams). w = 0 is the planner
+  // alone; a critic that guidance exploits shows as predicted CVaR_0.1 rising above the realised
+  // one as w grows. Diagnostic only: the tables keep the preset's scale (no choice on evaluation
+  // episodes).
+  std::string GuidanceScaleTable(const std::string& dataset) const {
+    std::string body;
+    for (const SuiteMethod& m : spec_.methods) {
+      const Row* preset = m.algo == "rs-diffuser" ? TableRow(dataset, m) : nullptr;
+      if (preset == nullptr || preset->scales.empty()) continue;
+      std::map<double, const ScalePoint*> points;
+      ScalePoint own;
+      own.seeds = preset->seeds;
+      own.values = preset->values;
+      for (const nlohmann::json& c : preset->calibration) {
+        own.first_predicted.push_back(c.at("first_decision").at("predicted_cvar").get<double>());
+        own.first_realised.push_back(c.at("first_decision").at("realised_cvar").get<double>());
+      }
+      for (const auto& [w, point] : preset->scales) points[w] = &point;
+      if (!std::isnan(preset->scale) && points.count(preset->scale) == 0) points[preset->scale] = &own;
+      for (const auto& [w, point] : points) {
+        const bool is_preset = point == &own;
+        const std::string check = point->first_predicted.empty()
+                                      ? "—"
+                                      : OverSeeds(point->first_predicted, 2) + " / " + OverSeeds(point->first_realised, 2);
+        body += fmt::format("| {} | {}{} | {} | {} | {} | {} | {} | {} |\n", Label(m), w,
+                            w == 0 ? " (no guidance)" : is_preset ? " (preset)" : "", point->seeds.size(),
+                            OverSeeds(point->values.at("mean"), 2), OverSeeds(point->values.at("cvar_0.1"), 2),
+                            OverSeeds(point->values.at("violations"), 2),
+                            OverSeeds(point->values.at(IsNavigation(preset->task->env) ? "goal_reached" : "fell"), 2),
+                            check);
+      }
+    }
+    if (body.empty()) return "";
+    const std::string end = IsNavigation(spec_.tasks.front().env) ? "goal reached" : "fell";
+    std::string md = fmt::format("### Guidance scale on {}\n\n", dataset);
+    md += fmt::format(
+        "RS-Diffuser's `{}` row at other guidance scales w, the same final checkpoints, episodes and penalty streams "
+        "(`[protocol] guidance_scales`; w = 0: the planner alone). A diagnostic: the tables above keep the preset's "
+        "scale.\n\n",
+        spec_.protocol.risks.front());
+    md += fmt::format("| method | scale w | seeds | mean | CVaR_0.1 | violations / episode | {} | first decision's "
+                      "CVaR_0.1: predicted / realised |\n|---|---|---|---|---|---|---|---|\n",
+                      end);
+    md += body;
+    md += "\nPredicted above realised, growing with w: guidance finds plans the critic overrates (it climbs the "
+          "critic's errors rather than the return's tail).\n\n";
     return md;
   }
 
@@ -808,6 +919,18 @@ class Report {
                       {"train_resumed_seeds", r.train_resumed_seeds},
                       {"eval_wall_s", r.eval_wall_s}, {"blas_kernel", r.blas_kernel}, {"cpu", r.cpu},
                       {"options", r.options},      {"paper", p},                 {"curve", curve}});
+      if (!std::isnan(r.scale)) rows.back()["scale"] = r.scale;
+      if (!r.scales.empty()) {  // the "Guidance scale" table's sources, seed by seed
+        nlohmann::json scales = nlohmann::json::array();
+        for (const auto& [w, point] : r.scales) {
+          scales.push_back({{"scale", w}, {"seeds", point.seeds}, {"values", point.values}});
+          if (!point.first_predicted.empty()) {
+            scales.back()["first_decision_predicted_cvar"] = point.first_predicted;
+            scales.back()["first_decision_realised_cvar"] = point.first_realised;
+          }
+        }
+        rows.back()["guidance_scales"] = scales;
+      }
       if (!r.calibration.empty()) {  // the "Why" table's sources, seed by seed
         rows.back()["calibration"] = {{"seeds", r.calibration_seeds}, {"per_seed", r.calibration}};
       }
@@ -820,6 +943,7 @@ class Report {
               {"risks", spec_.protocol.risks},
               {"curve", spec_.protocol.curve},
               {"calibration", spec_.protocol.calibration},
+              {"guidance_scales", spec_.protocol.guidance_scales},
               {"checkpoint", "final"}}},
             {"rows", rows}};
   }
@@ -845,6 +969,7 @@ class Report {
   SuiteSpec spec_;
   std::vector<SuiteCell> cells_;
   std::vector<Row> rows_;
+  std::map<std::string, nlohmann::json> data_;  // dataset id → a cell's dataset.json
   int found_ = 0;
 };
 

@@ -53,13 +53,15 @@ std::string Quoted(const std::vector<std::string>& argv) {
 // What one child process is doing.
 // kCalibrate: a finished RS-Diffuser cell's final evaluation again with `--calibration`, for a
 // cell that finished before the suite asked for the check (the evaluation repeats bit for bit).
-enum class Stage { kCollect, kTrain, kEval, kCalibrate };
+// kScales: a finished RS-Diffuser cell's first risk at the protocol's other guidance scales.
+enum class Stage { kCollect, kTrain, kEval, kCalibrate, kScales };
 const char* StageName(Stage s) {
   switch (s) {
     case Stage::kCollect: return "collect";
     case Stage::kTrain: return "train";
     case Stage::kEval: return "eval";
     case Stage::kCalibrate: return "calibrate";
+    case Stage::kScales: return "scales";
   }
   return "?";
 }
@@ -240,8 +242,13 @@ class Runner {
       if (failed_cells_.count(i) || IsRunning(Stage::kTrain, i)) continue;
       const fs::path dir = CellDir(options_.out, c);
       if (CellFinished(options_.out, c)) {
-        if (!NeedsCalibration(c)) continue;
-        Start(Stage::kCalibrate, i, {FinalEval(c)}, dir / "eval.log");
+        if (NeedsCalibration(c)) {
+          Start(Stage::kCalibrate, i, {FinalEval(c)}, dir / "eval.log");
+          return true;
+        }
+        std::vector<std::vector<std::string>> scales = ScaleEvals(c);
+        if (scales.empty()) continue;
+        Start(Stage::kScales, i, std::move(scales), dir / "eval.log");
         return true;
       }
       const size_t d = DatasetIndex(c.dataset_id);
@@ -333,6 +340,29 @@ class Runner {
            agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed));
   }
 
+  // The evaluations a finished RS-Diffuser cell still lacks of `[protocol] guidance_scales`: its
+  // final checkpoint at the first risk and each scale w, into eval/scale_<w>/ (with the critic
+  // check when the suite asks for it). None for a baseline, or once the weights are gone.
+  std::vector<std::vector<std::string>> ScaleEvals(const SuiteCell& c) const {
+    std::vector<std::vector<std::string>> commands;
+    if (c.method->algo != "rs-diffuser" || spec_.protocol.guidance_scales.empty()) return commands;
+    const fs::path dir = CellDir(options_.out, c);
+    if (!agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed))) return commands;
+    for (double w : spec_.protocol.guidance_scales) {
+      const std::string risk = GuidanceScaleRisk(w, spec_.protocol.risks.front());
+      const fs::path out = dir / "eval" / GuidanceScaleDir(w);
+      if (fs::exists(out / (eval::RiskFileStem(risk) + ".json"))) continue;
+      std::vector<std::string> argv = EvalCommand(c);
+      argv.insert(argv.end(), {"--risk", risk});
+      if (w != 0) argv.insert(argv.end(), {"--scale", fmt::format("{:g}", w)});
+      if (spec_.protocol.calibration) argv.push_back("--calibration");
+      argv.insert(argv.end(), c.method->eval_args.begin(), c.method->eval_args.end());
+      argv.insert(argv.end(), {"--out", out.string()});
+      commands.push_back(argv);
+    }
+    return commands;
+  }
+
   // The final checkpoint, then the learning-curve checkpoints.
   void StartEval(size_t i) {
     const SuiteCell& c = cells_[i];
@@ -404,9 +434,10 @@ class Runner {
     const SuiteCell& c = cells_[job.index];
     const fs::path dir = CellDir(options_.out, c);
     const nlohmann::json stage = {{"wall_s", wall}, {"cpu_s", cpu}, {"log", job.log.filename().string()}};
-    if (job.stage == Stage::kCalibrate) {  // the cell's record gains the check's cost, nothing else changes
+    if (job.stage == Stage::kCalibrate || job.stage == Stage::kScales) {
+      // The cell's record gains the diagnostic's cost, nothing else changes.
       nlohmann::json cell = nlohmann::json::parse(core::ReadFile(dir / "cell.json"));
-      cell["calibration"] = stage;
+      cell[job.stage == Stage::kCalibrate ? "calibration" : "guidance_scales"] = stage;
       core::WriteFileAtomic(dir / "cell.json", cell.dump(2) + "\n");
       return;
     }
@@ -494,10 +525,11 @@ class Runner {
       const double age = std::chrono::duration<double>(Clock::now() - j.started).count();
       const std::string what = j.stage == Stage::kCollect ? datasets_[j.index].id : cells_[j.index].id;
       running += fmt::format("{}{} {} {}", running.empty() ? "" : ", ", StageName(j.stage), what, Duration(age));
-      if (j.stage != Stage::kCalibrate) left -= std::min(age, left);  // a check is not in the cells' estimates
+      // A check is not in the cells' estimates.
+      if (j.stage != Stage::kCalibrate && j.stage != Stage::kScales) left -= std::min(age, left);
     }
     const std::string eta = known ? "≈ " + Duration(left / std::max(1, options_.jobs)) : "after the first cell";
-    // Running cells are among the waiting ones; a collection or a calibration check is not a cell.
+    // Running cells are among the waiting ones; a collection or a diagnostic of a finished cell is not.
     const int cells_running = static_cast<int>(std::count_if(running_.begin(), running_.end(), [](const Job& j) {
       return j.stage == Stage::kTrain || j.stage == Stage::kEval;
     }));

@@ -184,6 +184,9 @@ std::vector<std::pair<std::string, const toml::node*>> InFileOrder(const toml::t
 
 }  // namespace
 
+std::string GuidanceScaleDir(double w) { return fmt::format("scale_{:g}", w); }
+std::string GuidanceScaleRisk(double w, const std::string& first_risk) { return w == 0 ? "none" : first_risk; }
+
 std::string ResolveTaskPattern(const std::string& pattern, const std::string& task) {
   std::string out = pattern;
   for (size_t at = out.find("{task}"); at != std::string::npos; at = out.find("{task}", at + task.size())) {
@@ -208,7 +211,7 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
   }
   if (spec.seeds.empty()) spec.seeds = {0};
   if (const toml::table* p = SubTable(root, "protocol", "file")) {
-    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks", "curve", "calibration"});
+    CheckKeys(*p, "[protocol]", {"episodes", "eval_seed", "risks", "curve", "calibration", "guidance_scales"});
     spec.protocol.episodes = static_cast<int>(Integer(*p, "episodes", "[protocol]", 100));
     RSD_CHECK(spec.protocol.episodes >= 1, "suite [protocol]: episodes must be at least 1");
     const int64_t eval_seed = Integer(*p, "eval_seed", "[protocol]", 1000);
@@ -225,6 +228,19 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
         RSD_CHECK(f && *f > 0 && *f < 1, "suite [protocol]: every curve point must be a fraction between 0 and 1 "
                   "(the final checkpoint is always evaluated)");
         spec.protocol.curve.push_back(*f);
+      }
+    }
+    if (const toml::node* scales = p->get("guidance_scales")) {
+      RSD_CHECK(scales->is_array(), "suite [protocol]: guidance_scales must be a list of scales w ≥ 0, e.g. [0, 3, 30]");
+      for (const toml::node& item : *scales->as_array()) {
+        std::optional<double> w = item.value<double>();
+        if (!w && item.is_integer()) w = static_cast<double>(*item.value<int64_t>());
+        RSD_CHECK(w && std::isfinite(*w) && *w >= 0,
+                  "suite [protocol]: every guidance scale must be a number ≥ 0 (0: unguided plans), e.g. [0, 3, 30]");
+        RSD_CHECK(std::find(spec.protocol.guidance_scales.begin(), spec.protocol.guidance_scales.end(), *w) ==
+                      spec.protocol.guidance_scales.end(),
+                  "suite [protocol]: guidance scale {} is listed twice", *w);
+        spec.protocol.guidance_scales.push_back(*w);
       }
     }
   }

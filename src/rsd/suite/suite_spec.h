@@ -10,6 +10,8 @@
 //   eval_seed = 1000
 //   risks = ["cvar:0.1", "mean", "upper:0.1"]   # RS-Diffuser's sweep; the first is its table row
 //   curve = [0.25, 0.5, 0.75]        # also evaluate the checkpoints nearest these budget fractions
+//   calibration = true               # RS-Diffuser's critic against the returns that followed
+//   guidance_scales = [0, 3, 30]     # RS-Diffuser's first risk again at these scales (diagnostic)
 //   [tasks.pointmass]
 //   env = "risky-pointmass"
 //   qualities = ["buffer"]           # "buffer": CODAC's replay buffer; medium / expert / mixed: D4RL's
@@ -71,6 +73,11 @@ struct SuiteProtocol {
   // followed. The report's "Why" section reads it: the measurement issue #20 asks for when the
   // method trails a baseline. Evaluations stay the same; the check adds a little eval time.
   bool calibration = false;
+  // Issue #20's guidance-scale diagnostic: RS-Diffuser's final checkpoint evaluated again at its
+  // first risk under each of these scales w (0: unguided plans, the planner alone), with the
+  // critic check when `calibration` is on, into eval/scale_<w>/. The report's "Guidance scale"
+  // table sets them beside the preset's own scale; the table rows still use the preset's.
+  std::vector<double> guidance_scales;
 };
 
 struct SuiteSpec {
@@ -122,6 +129,12 @@ struct CellSelection {
 // The suite's cells that `selection` names, in SuiteCells' order. A name the suite does not have is
 // an error listing the names it has (a typo must not silently select nothing).
 std::vector<SuiteCell> SelectCells(const SuiteSpec& spec, const CellSelection& selection);
+
+// Where a cell's evaluation at guidance scale w goes, under its eval/: "scale_<w>" (w as %g), and
+// the risk it is evaluated under: the protocol's first, or "none" at w = 0 (rsd refuses a guided
+// risk at w = 0, which would label unguided plans with a risk).
+std::string GuidanceScaleDir(double w);
+std::string GuidanceScaleRisk(double w, const std::string& first_risk);
 
 // "configs/baselines/cql_{task}_cpu.toml" with task "hopper" → "configs/baselines/cql_hopper_cpu.toml".
 std::string ResolveTaskPattern(const std::string& pattern, const std::string& task);
