@@ -1,5 +1,7 @@
 // End-to-end smoke test of the `rsd` program: collect tiny data, train a few steps for two seeds,
 // plan, evaluate a risk list, and check every artifact the quickstart promises.
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -60,6 +62,29 @@ TEST(EndToEnd, CollectTrainPlanEvalReport) {
   ASSERT_EQ(scored_rho.size(), sampled_rho.size());
   for (size_t i = 0; i < sampled_rho.size(); ++i) {
     EXPECT_NEAR(scored_rho[i], sampled_rho[i], 1e-3 * (1 + std::abs(sampled_rho[i]))) << "row " << i;
+  }
+  // Feasibility against the data (--data): five consecutive rows of one of the data's own episodes
+  // never step further than the data's largest step; a plan that jumps from (0.8, 0.8) to the goal
+  // in one frame does.
+  {
+    const data::OfflineDataset pm = data::LoadDataset(dir / "pm.h5");
+    std::string window = "plan,frame,s0,s1,s2,s3\n";
+    for (const data::Episode& e : pm.Episodes()) {
+      if (e.length() < 5) continue;
+      for (int64_t f = 0; f < 5; ++f) {
+        const float* o = pm.Observation(e.begin + f);
+        window += fmt::format("0,{},{},{},{},{}\n", f, o[0], o[1], o[2], o[3]);
+      }
+      break;
+    }
+    window += "1,0,0.8,0.8,0.1,0.1\n1,1,0.1,0.1,0.1,0.1\n1,2,0.1,0.1,0.1,0.1\n1,3,0.1,0.1,0.1,0.1\n1,4,0.1,0.1,0.1,0.1\n";
+    core::WriteFileAtomic(dir / "feasibility.csv", window);
+    ASSERT_EQ(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/feasibility.csv --data " + d + "/pm.h5 --summary " +
+                     d + "/feasibility.json"), 0);
+    const nlohmann::json f = nlohmann::json::parse(core::ReadFile(dir / "feasibility.json"));
+    EXPECT_DOUBLE_EQ(f.at("plans_beyond_data").get<double>(), 0.5) << f.dump();  // the jump only
+    EXPECT_DOUBLE_EQ(f.at("steps_beyond_data").get<double>(), 1.0 / 8.0) << f.dump();  // 1 of 2 × 4 steps
+    EXPECT_GT(f.at("largest_step").get<double>(), f.at("data_largest_step").get<double>());
   }
   core::WriteFileAtomic(dir / "short.csv", "plan,frame,s0,s1,s2,s3\n0,0,0.8,0.8,0.1,0.1\n");
   EXPECT_NE(RunRsd(rsd + " plan --run " + d + "/run --score " + d + "/short.csv"), 0);

@@ -3,11 +3,18 @@
 // reads plans in that CSV layout (plan, frame, s0 … s{D−1}; other columns ignored) — windows cut
 // from a dataset, hand-drawn detours — and gives each the critic's quantiles and ρ, so the
 // critic's view of any path can be set against what is known about it.
+//
+// Feasibility (issue #20): each plan's frame-to-frame changes, in the model's normalised state
+// units, and with `--data` the largest change between two consecutive rows of any episode of that
+// data, so a plan that moves further in one step than the data ever does — a plan off the
+// dynamics the planner learnt, where the critic has never been trained — shows as such.
+// `--summary F` writes these figures and ρ's as JSON.
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "rsd/agents/rs_diffuser/options.h"
@@ -20,6 +27,7 @@
 #include "rsd/core/csv_tables.h"
 #include "rsd/core/error.h"
 #include "rsd/core/text.h"
+#include "rsd/data/dataset_io.h"
 #include "rsd/nn/runtime.h"
 #include "rsd/risk/return_metrics.h"
 #include "rsd/risk/risk_measure.h"
@@ -43,7 +51,30 @@ struct PlanArgs {
   std::string score;
   uint64_t sample_seed = 0;
   double noise_time = 0;  // with --score and noise_time_given: noise the plans to this diffusion time first
+  std::string data;     // a dataset whose largest one-step change the plans' steps are set against
+  std::string summary;  // write the figures as JSON here
 };
+
+// Each plan's frame-to-frame changes ‖x_{f+1} − x_f‖ in normalised units: [P, frames − 1].
+at::Tensor PlanSteps(const at::Tensor& normalized_plans) {
+  const int64_t frames = normalized_plans.size(1);
+  return (normalized_plans.narrow(1, 1, frames - 1) - normalized_plans.narrow(1, 0, frames - 1))
+      .pow(2).sum(-1).sqrt();
+}
+
+// The largest ‖s_{i+1} − s_i‖ (normalised) between consecutive rows of one episode of `dataset`.
+double DataLargestStep(const data::OfflineDataset& dataset, const data::Normalizer& normalizer) {
+  RSD_CHECK(dataset.obs_dim == normalizer.dim(), "--data has observations of width {} but the model's have {}",
+            dataset.obs_dim, normalizer.dim());
+  double largest = 0;
+  for (const data::Episode& e : dataset.Episodes()) {
+    if (e.length() < 2) continue;
+    const at::Tensor obs = torch::from_blob(const_cast<float*>(dataset.Observation(e.begin)),
+                                            {1, e.length(), dataset.obs_dim}, torch::kFloat32);
+    largest = std::max(largest, PlanSteps(normalizer.Normalize(obs)).max().item<double>());
+  }
+  return largest;
+}
 
 std::vector<float> ParseState(const std::string& text, int expected) {
   const std::vector<double> values = core::ParseNumbers(text, "--state");
@@ -129,7 +160,43 @@ void RunPlan(const PlanArgs& args) {
   const float* m = final_mean.data_ptr<float>();
   std::cout << fmt::format("\nfinal planned state, mean over plans: [{}]\n",
                            fmt::join(std::vector<float>(m, m + dim), ", "));
+  // How far each plan moves per step, against the data's largest step.
+  const at::Tensor steps = PlanSteps(model.shape().normalizer.Normalize(result.plans));  // [P, frames − 1]
+  const at::Tensor largest = std::get<0>(steps.max(1));                                  // [P]
+  nlohmann::json summary = {{"run", seed_dir.string()},
+                            {"risk", args.risk},
+                            {"plans", count},
+                            {"rho", {{"mean", s.mean}, {"min", s.min}, {"max", s.max}}},
+                            {"step_median", steps.median().item<double>()},
+                            {"largest_step_per_plan_median", largest.median().item<double>()},
+                            {"largest_step", largest.max().item<double>()}};
+  if (args.score.empty()) {
+    summary["state"] = args.state;
+    summary["scale"] = options.sampler.guide_scale;
+    summary["sample_seed"] = args.sample_seed;
+  } else {
+    summary["scored"] = args.score;
+  }
+  std::cout << fmt::format("steps between frames (normalised units): median {:.3f}; each plan's largest: median {:.3f}, "
+                           "max {:.3f}\n",
+                           summary["step_median"].get<double>(), summary["largest_step_per_plan_median"].get<double>(),
+                           summary["largest_step"].get<double>());
+  if (!args.data.empty()) {
+    const double data_largest = DataLargestStep(data::LoadDataset(args.data), model.shape().normalizer);
+    const double beyond = (steps > data_largest).to(torch::kFloat64).mean().item<double>();
+    const double plans_beyond = (largest > data_largest).to(torch::kFloat64).mean().item<double>();
+    summary["data"] = args.data;
+    summary["data_largest_step"] = data_largest;
+    summary["steps_beyond_data"] = beyond;
+    summary["plans_beyond_data"] = plans_beyond;
+    std::cout << fmt::format("the data's largest step {:.3f}: {:.1f} % of planned steps and {:.1f} % of plans go beyond it\n",
+                             data_largest, 100 * beyond, 100 * plans_beyond);
+  }
   if (!args.out.empty()) std::cout << "plans written to " << args.out << "\n";
+  if (!args.summary.empty()) {
+    core::WriteFileAtomic(args.summary, summary.dump(2) + "\n");
+    std::cout << "summary written to " << args.summary << "\n";
+  }
 }
 
 }  // namespace
@@ -148,6 +215,9 @@ void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--sampler", args->sampler, "ddim or ddpm (default: the run's plan.sampler)");
   cmd->add_option("--sample-seed", args->sample_seed, "seed of the sampling noise")->default_val(0);
   cmd->add_option("--out", args->out, "write every plan to this CSV");
+  cmd->add_option("--data", args->data,
+                  "set the plans' frame-to-frame steps against the largest one-step change of this dataset's episodes");
+  cmd->add_option("--summary", args->summary, "write rho's and the steps' figures to this JSON file");
   cmd->add_option("--noise-time", args->noise_time,
                   "with --score: noise each plan to this diffusion time in [t_min, 1] (seeded by --sample-seed) and "
                   "score it with the guiding critic at that time, as guidance reads it");
