@@ -167,12 +167,15 @@ void RunPlan(const PlanArgs& args) {
                             {"risk", args.risk},
                             {"plans", count},
                             {"rho", {{"mean", s.mean}, {"min", s.min}, {"max", s.max}}},
+                            // The critic's view of the same plans whatever ρ guided them, mean over plans.
+                            {"predicted_cvar_0.1", risk::ParseRisk("cvar:0.1").Apply(result.quantiles).mean().item<double>()},
+                            {"predicted_mean", result.quantiles.mean().item<double>()},
                             {"step_median", steps.median().item<double>()},
                             {"largest_step_per_plan_median", largest.median().item<double>()},
                             {"largest_step", largest.max().item<double>()}};
   if (args.score.empty()) {
     summary["state"] = args.state;
-    summary["scale"] = options.sampler.guide_scale;
+    summary["scale"] = args.risk == "none" ? 0.0 : options.sampler.guide_scale;  // "none" plans unguided
     summary["sample_seed"] = args.sample_seed;
   } else {
     summary["scored"] = args.score;
