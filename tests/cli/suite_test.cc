@@ -631,6 +631,14 @@ TEST(SuiteRun, GuidanceScalesEvaluateFinishedCellsAtEachScaleAndReachTheReport) 
   // Evaluated once: a rerun does nothing.
   ASSERT_EQ(RunRsd("suite run " + (dir / "scaled.toml").string() + " --out " + out.string(), dir / "r3.log"), 0);
   EXPECT_EQ(core::ReadFile(dir / "r3.log").find("scales"), std::string::npos) << core::ReadFile(dir / "r3.log");
+  // A seed without every scale (an exported cell has no weights to evaluate) leaves the preset's
+  // row: it is compared over the seeds the other scales have.
+  fs::remove_all(cells / "s1/eval/scale_3");
+  ASSERT_EQ(RunRsd("suite report " + out.string(), dir / "r4.log"), 0) << core::ReadFile(dir / "r4.log");
+  const std::string paired = core::ReadFile(out / "tables.md");
+  EXPECT_NE(paired.find("| RS-Diffuser | 10 (preset) | 1 | "), std::string::npos) << paired;
+  EXPECT_NE(paired.find("| RS-Diffuser | 3 | 1 | "), std::string::npos) << paired;
+  EXPECT_NE(paired.find("| RS-Diffuser | 0 (no guidance) | 2 | "), std::string::npos) << paired;
 }
 
 }  // namespace

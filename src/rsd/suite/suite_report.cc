@@ -604,16 +604,33 @@ class Report {
     for (const SuiteMethod& m : spec_.methods) {
       const Row* preset = m.algo == "rs-diffuser" ? TableRow(dataset, m) : nullptr;
       if (preset == nullptr || preset->scales.empty()) continue;
-      std::map<double, const ScalePoint*> points;
-      ScalePoint own;
-      own.seeds = preset->seeds;
-      own.values = preset->values;
-      for (const nlohmann::json& c : preset->calibration) {
-        own.first_predicted.push_back(c.at("first_decision").at("predicted_cvar").get<double>());
-        own.first_realised.push_back(c.at("first_decision").at("realised_cvar").get<double>());
+      // The preset's row over the seeds every other scale has (a paired comparison: exported
+      // cells without weights have no other scale).
+      std::set<int64_t> paired(preset->scales.begin()->second.seeds.begin(), preset->scales.begin()->second.seeds.end());
+      for (const auto& [w, point] : preset->scales) {
+        std::set<int64_t> both;
+        for (int64_t seed : point.seeds) {
+          if (paired.count(seed) != 0) both.insert(seed);
+        }
+        paired = both;
       }
+      ScalePoint own;
+      for (size_t i = 0; i < preset->seeds.size(); ++i) {
+        if (paired.count(preset->seeds[i]) == 0) continue;
+        own.seeds.push_back(preset->seeds[i]);
+        for (const auto& [metric, values] : preset->values) own.values[metric].push_back(values[i]);
+      }
+      for (size_t i = 0; i < preset->calibration.size(); ++i) {
+        if (paired.count(preset->calibration_seeds[i]) == 0) continue;
+        const nlohmann::json& first = preset->calibration[i].at("first_decision");
+        own.first_predicted.push_back(first.at("predicted_cvar").get<double>());
+        own.first_realised.push_back(first.at("realised_cvar").get<double>());
+      }
+      std::map<double, const ScalePoint*> points;
       for (const auto& [w, point] : preset->scales) points[w] = &point;
-      if (!std::isnan(preset->scale) && points.count(preset->scale) == 0) points[preset->scale] = &own;
+      if (!std::isnan(preset->scale) && points.count(preset->scale) == 0 && !own.seeds.empty()) {
+        points[preset->scale] = &own;
+      }
       for (const auto& [w, point] : points) {
         const bool is_preset = point == &own;
         const std::string check = point->first_predicted.empty()
@@ -632,15 +649,15 @@ class Report {
     std::string md = fmt::format("### Guidance scale on {}\n\n", dataset);
     md += fmt::format(
         "RS-Diffuser's `{}` row at other guidance scales w, the same final checkpoints, episodes and penalty streams "
-        "(`[protocol] guidance_scales`; w = 0: the planner alone). A diagnostic: the tables above keep the preset's "
-        "scale.\n\n",
+        "(`[protocol] guidance_scales`; w = 0: the planner alone); the preset's row over the seeds the other scales "
+        "have. A diagnostic: the tables above keep the preset's scale.\n\n",
         spec_.protocol.risks.front());
     md += fmt::format("| method | scale w | seeds | mean | CVaR_0.1 | violations / episode | {} | first decision's "
                       "CVaR_0.1: predicted / realised |\n|---|---|---|---|---|---|---|---|\n",
                       end);
     md += body;
-    md += "\nPredicted above realised, growing with w: guidance finds plans the critic overrates (it climbs the "
-          "critic's errors rather than the return's tail).\n\n";
+    md += "\nReading it: a predicted CVaR_0.1 that rises above the realised one as w grows means guidance finds the "
+          "plans the critic overrates (it climbs the critic's errors rather than the return's tail).\n\n";
     return md;
   }
 
