@@ -636,11 +636,11 @@ class Report {
         const std::string check = point->first_predicted.empty()
                                       ? "—"
                                       : OverSeeds(point->first_predicted, 2) + " / " + OverSeeds(point->first_realised, 2);
-        body += fmt::format("| {} | {}{} | {} | {} | {} | {} | {} | {} |\n", Label(m), w,
+        body += fmt::format("| {} | {}{} | {} | {} | {} | {} | {:.0f} % | {} |\n", Label(m), w,
                             w == 0 ? " (no guidance)" : is_preset ? " (preset)" : "", point->seeds.size(),
                             OverSeeds(point->values.at("mean"), 2), OverSeeds(point->values.at("cvar_0.1"), 2),
                             OverSeeds(point->values.at("violations"), 2),
-                            OverSeeds(point->values.at(IsNavigation(preset->task->env) ? "goal_reached" : "fell"), 2),
+                            100 * risk::Mean(point->values.at(IsNavigation(preset->task->env) ? "goal_reached" : "fell")),
                             check);
       }
     }
