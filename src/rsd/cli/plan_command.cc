@@ -176,6 +176,7 @@ void RunPlan(const PlanArgs& args) {
   if (args.score.empty()) {
     summary["state"] = args.state;
     summary["scale"] = args.risk == "none" ? 0.0 : options.sampler.guide_scale;  // "none" plans unguided
+    summary["sampler"] = {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}};
     summary["sample_seed"] = args.sample_seed;
   } else {
     summary["scored"] = args.score;
