@@ -53,13 +53,10 @@ std::string WithoutDiagnosticSettings(const std::string& text) {
   for (std::string line; std::getline(lines, line);) {
     const size_t start = line.find_first_not_of(" \t\r");
     if (start == std::string::npos || line[start] == '#') continue;
-    bool diagnostic = false;
-    for (const std::string key : {"calibration", "guidance_scales"}) {
-      const size_t after = start + key.size();
-      diagnostic |= line.compare(start, key.size(), key) == 0 && line.find_first_not_of(" \t", after) != std::string::npos &&
-                    line[line.find_first_not_of(" \t", after)] == '=';
-    }
-    if (!diagnostic) kept += line + "\n";
+    const size_t equals = line.find('=', start);
+    std::string key = equals == std::string::npos ? "" : line.substr(start, equals - start);
+    key.erase(key.find_last_not_of(" \t") + 1);  // `calibration = true`: the key before the '='
+    if (key != "calibration" && key != "guidance_scales") kept += line + "\n";
   }
   return kept;
 }

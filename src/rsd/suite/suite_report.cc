@@ -40,6 +40,13 @@ struct ScalePoint {
   std::vector<double> first_predicted, first_realised;
 };
 
+// Adds one seed's first-decision CVaR_0.1, predicted and realised, from its calibration record.
+void AddFirstDecision(const nlohmann::json& per_seed, ScalePoint& point) {
+  const nlohmann::json& first = per_seed.at("first_decision");
+  point.first_predicted.push_back(first.at("predicted_cvar").get<double>());
+  point.first_realised.push_back(first.at("realised_cvar").get<double>());
+}
+
 // One row of a table: a method (at one risk) on one dataset, with its seeds' values.
 struct Row {
   std::string dataset;  // "<task>-<quality>"
@@ -231,12 +238,7 @@ class Report {
             const nlohmann::json ws = nlohmann::json::parse(core::ReadFile(at_w / (stem + ".json"))).at("per_seed").at(0);
             for (const std::string& metric : kMetrics) point.values[metric].push_back(ws.at(metric).get<double>());
             const fs::path check = at_w / "calibration" / (stem + ".json");
-            if (fs::exists(check)) {
-              const nlohmann::json first =
-                  nlohmann::json::parse(core::ReadFile(check)).at("per_seed").at(0).at("first_decision");
-              point.first_predicted.push_back(first.at("predicted_cvar").get<double>());
-              point.first_realised.push_back(first.at("realised_cvar").get<double>());
-            }
+            if (fs::exists(check)) AddFirstDecision(nlohmann::json::parse(core::ReadFile(check)).at("per_seed").at(0), point);
           }
         }
         if (data_.count(c.dataset_id) == 0 && fs::exists(dir / "dataset.json")) {
@@ -601,30 +603,27 @@ class Report {
   // episodes).
   std::string GuidanceScaleTable(const std::string& dataset) const {
     std::string body;
+    bool navigation = true;
     for (const SuiteMethod& m : spec_.methods) {
       const Row* preset = m.algo == "rs-diffuser" ? TableRow(dataset, m) : nullptr;
       if (preset == nullptr || preset->scales.empty()) continue;
+      navigation = IsNavigation(preset->task->env);
       // The preset's row over the seeds every other scale has (a paired comparison: exported
       // cells without weights have no other scale).
-      std::set<int64_t> paired(preset->scales.begin()->second.seeds.begin(), preset->scales.begin()->second.seeds.end());
-      for (const auto& [w, point] : preset->scales) {
-        std::set<int64_t> both;
-        for (int64_t seed : point.seeds) {
-          if (paired.count(seed) != 0) both.insert(seed);
-        }
-        paired = both;
-      }
+      const auto paired = [&](int64_t seed) {
+        return std::all_of(preset->scales.begin(), preset->scales.end(), [&](const auto& scale) {
+          const std::vector<int64_t>& seeds = scale.second.seeds;
+          return std::find(seeds.begin(), seeds.end(), seed) != seeds.end();
+        });
+      };
       ScalePoint own;
       for (size_t i = 0; i < preset->seeds.size(); ++i) {
-        if (paired.count(preset->seeds[i]) == 0) continue;
+        if (!paired(preset->seeds[i])) continue;
         own.seeds.push_back(preset->seeds[i]);
         for (const auto& [metric, values] : preset->values) own.values[metric].push_back(values[i]);
       }
       for (size_t i = 0; i < preset->calibration.size(); ++i) {
-        if (paired.count(preset->calibration_seeds[i]) == 0) continue;
-        const nlohmann::json& first = preset->calibration[i].at("first_decision");
-        own.first_predicted.push_back(first.at("predicted_cvar").get<double>());
-        own.first_realised.push_back(first.at("realised_cvar").get<double>());
+        if (paired(preset->calibration_seeds[i])) AddFirstDecision(preset->calibration[i], own);
       }
       std::map<double, const ScalePoint*> points;
       for (const auto& [w, point] : preset->scales) points[w] = &point;
@@ -640,12 +639,12 @@ class Report {
                             w == 0 ? " (no guidance)" : is_preset ? " (preset)" : "", point->seeds.size(),
                             OverSeeds(point->values.at("mean"), 2), OverSeeds(point->values.at("cvar_0.1"), 2),
                             OverSeeds(point->values.at("violations"), 2),
-                            100 * risk::Mean(point->values.at(IsNavigation(preset->task->env) ? "goal_reached" : "fell")),
+                            100 * risk::Mean(point->values.at(navigation ? "goal_reached" : "fell")),
                             check);
       }
     }
     if (body.empty()) return "";
-    const std::string end = IsNavigation(spec_.tasks.front().env) ? "goal reached" : "fell";
+    const std::string end = navigation ? "goal reached" : "fell";  // the dataset's task, not the suite's first
     std::string md = fmt::format("### Guidance scale on {}\n\n", dataset);
     md += fmt::format(
         "RS-Diffuser's `{}` row at other guidance scales w, the same final checkpoints, episodes and penalty streams "

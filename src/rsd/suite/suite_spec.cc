@@ -233,8 +233,7 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
     if (const toml::node* scales = p->get("guidance_scales")) {
       RSD_CHECK(scales->is_array(), "suite [protocol]: guidance_scales must be a list of scales w ≥ 0, e.g. [0, 3, 30]");
       for (const toml::node& item : *scales->as_array()) {
-        std::optional<double> w = item.value<double>();
-        if (!w && item.is_integer()) w = static_cast<double>(*item.value<int64_t>());
+        const std::optional<double> w = item.value<double>();  // integers convert
         RSD_CHECK(w && std::isfinite(*w) && *w >= 0,
                   "suite [protocol]: every guidance scale must be a number ≥ 0 (0: unguided plans), e.g. [0, 3, 30]");
         RSD_CHECK(std::find(spec.protocol.guidance_scales.begin(), spec.protocol.guidance_scales.end(), *w) ==
