@@ -50,7 +50,8 @@ set_tests_properties(ThreeBehaviours PROPERTIES LABELS fast COST 1000 ENVIRONMEN
 target_link_libraries(rsd_test_support INTERFACE rsd::envs rsd::eval)
 
 rsd_add_test_binary(rsd_benchmark_tests fast
-  envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc eval/rollout_test.cc eval/calibration_test.cc)
+  envs/point_mass_test.cc eval/metrics_test.cc eval/sac_test.cc eval/rollout_test.cc eval/calibration_test.cc
+  eval/scripted_paths_test.cc)
 
 # Tests that run the real `rsd` binary, one ctest entry per binary (their cases share fixtures
 # made once in SetUpTestSuite). COST: the long ones start first so they overlap the short ones.

@@ -1,6 +1,6 @@
 rsd_add_library(agents
   SOURCES checkpoint_layout.cc rank_agreement.cc rs_diffuser/options.cc rs_diffuser/rs_diffuser.cc rs_diffuser/model_file.cc
-          rs_diffuser/trainer.cc run_dir.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc
+          rs_diffuser/trainer.cc run_dir.cc behavior/sac.cc behavior/collector.cc behavior/quality_datasets.cc behavior/scripted_paths.cc
   DEPS rsd::core rsd::data rsd::envs rsd::risk rsd::nn rsd::diffusion rsd::critic rsd::dynamics rsd::distributed rsd_torch
        nlohmann_json::nlohmann_json)
 target_compile_definitions(rsd_agents PRIVATE RSD_VERSION_STRING="${PROJECT_VERSION}"

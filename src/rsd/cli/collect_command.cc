@@ -13,6 +13,7 @@
 #include "rsd/cli/portable_kernels.h"
 #include "rsd/core/config.h"
 #include "rsd/core/error.h"
+#include "rsd/core/rng.h"
 #include "rsd/data/dataset_io.h"
 #include "rsd/data/dataset_summary.h"
 #include "rsd/data/relabel.h"
@@ -64,6 +65,9 @@ data::OfflineDataset CollectQuality(const CollectArgs& args, core::Config& confi
             "--quality (D4RL's recipe) is for risky-halfcheetah, risky-hopper and risky-walker2d; {} uses "
             "CODAC's replay-buffer recipe: leave --quality out",
             args.env);
+  RSD_CHECK(options.scripted.episodes == 0,
+            "[scripted] episodes are for risky-pointmass's replay buffer, not --quality {}: leave [scripted] out",
+            args.quality);
   const bool train_with_penalties = config.GetBool("collect.train_with_penalties", false);
   const int64_t dataset_size = config.GetInt("collect.dataset_size", 100000);
   const double medium_fraction = config.GetDouble("collect.medium_fraction", 1.0 / 3.0);
@@ -157,10 +161,20 @@ void RunCollect(const CollectArgs& args) {
   } else {
     // The environment reads env.* when it is built; build one now so typos fail before training.
     envs::MakeEnv(args.env, config);
+    RSD_CHECK(options.scripted.episodes == 0 || args.env == "risky-pointmass",
+              "scripted.episodes = {}: scripted paths drive round Risky PointMass's disk; {} has none. Leave "
+              "[scripted] out for this task",
+              options.scripted.episodes, args.env);
     config.CheckAllUsed();
     agents::CollectStats stats;
     dataset = agents::CollectReplayBuffer(args.env, config, options, &stats);
     PrintLearningCurve(stats);
+    if (options.scripted.episodes > 0) {
+      const agents::ScriptedPathCounts counts = agents::AppendScriptedPaths(
+          dataset, args.env, config, options.scripted, core::DeriveSeed(options.seed, "scripted"));
+      std::cout << fmt::format("scripted: {} episodes, {} rows appended ({})\n", options.scripted.episodes,
+                               counts.rows, dataset.metadata["scripted_recipe"]);
+    }
   }
   dataset.metadata["collect_config"] = config.ResolvedToml();
   dataset.metadata["command"] = CommandLine();

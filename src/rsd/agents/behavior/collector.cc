@@ -31,6 +31,7 @@ CollectOptions ReadCollectOptions(core::Config& c) {
   o.sac.initial_alpha = c.GetDouble("sac.initial_alpha", o.sac.initial_alpha);
   if (c.Has("sac.target_entropy")) o.sac.target_entropy = c.GetDouble("sac.target_entropy", 0.0);
   o.sac.batch = c.GetInt("sac.batch", o.sac.batch);
+  o.scripted = ReadScriptedPathOptions(c);
   RSD_CHECK(o.total_steps > 0, "collect.total_steps must be positive, got {}", o.total_steps);
   RSD_CHECK(o.random_steps >= 0 && o.random_steps <= o.total_steps,
             "collect.random_steps must lie in [0, collect.total_steps = {}], got {}", o.total_steps, o.random_steps);

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "rsd/agents/behavior/sac.h"
+#include "rsd/agents/behavior/scripted_paths.h"
 #include "rsd/core/config.h"
 #include "rsd/data/offline_dataset.h"
 #include "rsd/envs/env.h"
@@ -35,6 +36,9 @@ struct CollectOptions {
   // CODAC recipe. Needs a task with a goal (Env::Goal).
   double progress_shaping = 0;
   SacOptions sac;
+  // Scripted straight and detour episodes appended after the buffer ([scripted]; risky-pointmass
+  // only): `rsd collect` adds them, CollectReplayBuffer does not.
+  ScriptedPathOptions scripted;
 };
 
 CollectOptions ReadCollectOptions(core::Config& config);
