@@ -65,9 +65,6 @@ data::OfflineDataset CollectQuality(const CollectArgs& args, core::Config& confi
             "--quality (D4RL's recipe) is for risky-halfcheetah, risky-hopper and risky-walker2d; {} uses "
             "CODAC's replay-buffer recipe: leave --quality out",
             args.env);
-  RSD_CHECK(options.scripted.episodes == 0,
-            "[scripted] episodes are for risky-pointmass's replay buffer, not --quality {}: leave [scripted] out",
-            args.quality);
   const bool train_with_penalties = config.GetBool("collect.train_with_penalties", false);
   const int64_t dataset_size = config.GetInt("collect.dataset_size", 100000);
   const double medium_fraction = config.GetDouble("collect.medium_fraction", 1.0 / 3.0);
@@ -154,6 +151,7 @@ void RunCollect(const CollectArgs& args) {
   config.Override(args.sets);
   if (!args.model_xml.empty()) config.Override("env.model_xml=" + args.model_xml);
   const agents::CollectOptions options = agents::ReadCollectOptions(config);
+  agents::CheckScriptedPathsTask(args.env, options.scripted);  // before any training
   data::OfflineDataset dataset;
   if (!args.quality.empty()) {
     dataset = CollectQuality(args, config, options);
@@ -161,10 +159,6 @@ void RunCollect(const CollectArgs& args) {
   } else {
     // The environment reads env.* when it is built; build one now so typos fail before training.
     envs::MakeEnv(args.env, config);
-    RSD_CHECK(options.scripted.episodes == 0 || args.env == "risky-pointmass",
-              "scripted.episodes = {}: scripted paths drive round Risky PointMass's disk; {} has none. Leave "
-              "[scripted] out for this task",
-              options.scripted.episodes, args.env);
     config.CheckAllUsed();
     agents::CollectStats stats;
     dataset = agents::CollectReplayBuffer(args.env, config, options, &stats);

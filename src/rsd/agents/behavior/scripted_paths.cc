@@ -26,6 +26,13 @@ ScriptedPathOptions ReadScriptedPathOptions(core::Config& c) {
   return o;
 }
 
+void CheckScriptedPathsTask(const std::string& env_name, const ScriptedPathOptions& options) {
+  RSD_CHECK(options.episodes == 0 || env_name == "risky-pointmass",
+            "scripted.episodes = {}: scripted paths drive round Risky PointMass's disk; {} has none. "
+            "Leave [scripted] out for this task",
+            options.episodes, env_name);
+}
+
 std::string ScriptedPathName(ScriptedPath path) {
   switch (path) {
     case ScriptedPath::kStraight: return "straight";
@@ -65,10 +72,7 @@ std::array<double, 2> ScriptedAction(const envs::PointMassOptions& task, Scripte
 
 ScriptedPathCounts AppendScriptedPaths(data::OfflineDataset& d, const std::string& env_name, core::Config& env_config,
                                        const ScriptedPathOptions& options, uint64_t seed) {
-  RSD_CHECK(env_name == "risky-pointmass",
-            "scripted.episodes = {}: scripted paths drive round Risky PointMass's disk; {} has none. "
-            "Leave [scripted] out for this task",
-            options.episodes, env_name);
+  CheckScriptedPathsTask(env_name, options);
   const envs::PointMassOptions task = envs::ReadPointMassOptions(env_config);
   envs::RiskyPointMass env(task);
   RSD_CHECK(d.obs_dim == env.spec().obs_dim && d.act_dim == env.spec().act_dim,

@@ -36,6 +36,10 @@ struct ScriptedPathOptions {
 // same collect_config (and writes the same file) as before the option existed.
 ScriptedPathOptions ReadScriptedPathOptions(core::Config& config);
 
+// An error unless `env_name` is risky-pointmass or no scripted episode is asked for; `rsd collect`
+// calls it before any training, AppendScriptedPaths again.
+void CheckScriptedPathsTask(const std::string& env_name, const ScriptedPathOptions& options);
+
 enum class ScriptedPath { kStraight, kClockwise, kCounterClockwise };
 std::string ScriptedPathName(ScriptedPath path);  // "straight" | "clockwise" | "counter-clockwise"
 
