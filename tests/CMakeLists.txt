@@ -101,6 +101,15 @@ target_link_libraries(rsd_suite_test PRIVATE rsd::suite)
 # runs them, and `make test-asan-all` runs them under the sanitizers too.
 set_property(TEST ThreeBehaviours DistributedBaselines TrainThreads APPEND PROPERTY LABELS long)
 
+# `plumbing`: the tests of process plumbing — error messages and exit codes, SIGKILL and resume, the
+# suite runner's bookkeeping, ranks on loopback, the Python wrapper of the CLI. What they compare is
+# two runs under the same numeric settings, or text; the kernels' own determinism and numbers are
+# the unit tests' (Baselines.DeterministicAndResumeIsBitExact, RsDiffuserTraining.Resume*,
+# ThreeBehaviours, EndToEnd's batched-against-one-by-one evaluation, TrainThreads). So .ci/run's
+# extra passes under other kernel settings (OPENBLAS_CORETYPE, RSD_KERNELS) leave them out: on an
+# AVX-512 machine those are three passes, and the plumbing is about half of each.
+set_property(TEST BadInputs KillAndResume Suite Distributed DistributedBaselines APPEND PROPERTY LABELS plumbing)
+
 # `import rsd` (issue #22): the Python module against the CLI, with .venv's Gymnasium when
 # scripts/setup-python.sh made it (the Gymnasium checks skip, saying why, without it).
 if(RSD_PYTHON)
@@ -109,7 +118,7 @@ if(RSD_PYTHON)
     set(RSD_TEST_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
   endif()
   add_test(NAME PythonModule COMMAND ${RSD_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_rsd_module.py)
-  set_tests_properties(PythonModule PROPERTIES LABELS fast COST 200
+  set_tests_properties(PythonModule PROPERTIES LABELS "fast;plumbing" COST 200
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RSD_BINARY=$<TARGET_FILE:rsd>;RSD_SOURCE_DIR=${PROJECT_SOURCE_DIR};${RSD_TEST_ENV}")
   # `pip install .` into a fresh environment: a second build of the libraries, so slow.
   add_test(NAME PythonPipInstall COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python/test_pip_install.py)
