@@ -58,6 +58,27 @@ TEST(PlanNoising, HoldsFrameZeroAndMasksItFromTheLoss) {
   EXPECT_FLOAT_EQ(MaskedEpsilonLoss(n.noise + 1.0, n.noise, w).item<float>(), 0.25F);
 }
 
+// time_power p warps the uniform draw u itself, t = t_min + (1 − t_min)·u^p: from the same generator
+// state p = 1 is the default call bit for bit, and p = 3 gives the cube of the same u with the same ε.
+TEST(PlanNoising, TimePowerWarpsTheSameUniformDraw) {
+  const NoiseSchedule s(ScheduleOptions{});
+  const double t_min = s.options().t_min;
+  const at::Tensor plan = torch::randn({64, 5, 3});
+  at::Generator g1 = at::detail::createCPUGenerator(7), g2 = at::detail::createCPUGenerator(7),
+                g3 = at::detail::createCPUGenerator(7);
+  const NoisedPlans uniform = NoisePlans(s, plan, g1);
+  const NoisedPlans one = NoisePlans(s, plan, g2, {}, 1.0);
+  const NoisedPlans cubed = NoisePlans(s, plan, g3, {}, 3.0);
+  EXPECT_TRUE(torch::equal(uniform.t, one.t) && torch::equal(uniform.x_t, one.x_t));
+  EXPECT_TRUE(torch::equal(uniform.noise, cubed.noise));
+  const at::Tensor u = (uniform.t - t_min) / (1.0 - t_min);
+  EXPECT_TRUE(torch::allclose(cubed.t, u.pow(3) * (1.0 - t_min) + t_min, 1e-6, 1e-7));
+  EXPECT_LT(cubed.t.mean().item<double>(), uniform.t.mean().item<double>());  // mass moved toward t_min
+  EXPECT_TRUE(torch::equal(cubed.x_t, NoiseTo(s, plan, cubed.t, cubed.noise)));
+  at::Generator g4 = at::detail::createCPUGenerator(7);
+  RSD_EXPECT_ERROR(NoisePlans(s, plan, g4, {}, 0.0), "power must be positive");
+}
+
 // With the oracle ε of a single point x_0, ε(x, t) = (x − α(t)x_0)/σ(t), deterministic DDIM's x̂_0
 // is x_0 at every step, so sampling must return x_0 (to float rounding) — for any step count.
 TEST(Sampler, DdimWithOracleEpsilonReproducesX0) {

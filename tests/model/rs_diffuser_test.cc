@@ -349,6 +349,26 @@ TEST(RsDiffuserPlanning, RankingModelScoresThePlans) {
                    "normalizes states differently");
 }
 
+// model.critic_time_power moves the guiding critic's diffusion times and nothing before them: the
+// first step's planner update is the default's (the critic's own draw comes after the planner's),
+// the critic trains to other weights, and the power survives the model file.
+TEST(RsDiffuserTraining, CriticTimePowerTrainsTheCriticOnItsOwnTimes) {
+  testing::TempDir dir;
+  const data::OfflineDataset d = testing::BranchDataset(2, 20);
+  RsDiffuserOptions o = testing::SmallOptions(1);
+  TrainRsDiffuser(d, o, dir / "uniform", false);
+  o.model.critic_time_power = 3.0;
+  TrainRsDiffuser(d, o, dir / "cubed", false);
+  RsDiffuser uniform = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "uniform"));
+  RsDiffuser cubed = RsDiffuser::LoadWeights(LatestCheckpoint(dir / "cubed"));
+  EXPECT_DOUBLE_EQ(uniform.options().critic_time_power, 1.0);
+  EXPECT_DOUBLE_EQ(cubed.options().critic_time_power, 3.0);
+  EXPECT_TRUE(SameParameters(*uniform.planner_ema(), *cubed.planner_ema()));
+  EXPECT_FALSE(SameParameters(*uniform.critic(), *cubed.critic()));
+  cubed.SaveWeights(dir / "copy");
+  EXPECT_DOUBLE_EQ(RsDiffuser::LoadWeights(dir / "copy").options().critic_time_power, 3.0);
+}
+
 // model.ranking_critic = "clean" adds a critic and nothing else: planner, guiding critic and inverse
 // dynamics train to the same weights as without it (it is built last and draws no noise), so
 // single-candidate plans are identical; the quantiles that rank and that a plan reports are the
@@ -507,6 +527,8 @@ TEST(RsDiffuserErrors, RiskyCriticOptionsNeedRiskyFlags) {
   RSD_EXPECT_ERROR(TrainRsDiffuser(testing::BranchDataset(1, 10), o, dir / "b", false), "lacks the column infos/risky");
   core::Config bad = core::Config::FromString("[model]\ncritic_input = \"blurry\"\n");
   RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad), "model.critic_input");
+  core::Config bad_power = core::Config::FromString("[model]\ncritic_time_power = 0\n");
+  RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad_power), "model.critic_time_power must lie in [0.1, 10]");
   core::Config bad_ranker = core::Config::FromString("[model]\nranking_critic = \"noisy\"\n");
   RSD_EXPECT_ERROR(ReadRsDiffuserOptions(bad_ranker), "model.ranking_critic");
 }

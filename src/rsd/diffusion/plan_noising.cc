@@ -12,13 +12,15 @@ at::Tensor Inpaint(const at::Tensor& x, const at::Tensor& state) {
 }
 
 NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator,
-                       const core::RowSlice& rows) {
+                       const core::RowSlice& rows, double time_power) {
   RSD_CHECK(plan.dim() == 3 && plan.size(1) >= 2, "plans must be [B, H+1, D] with H ≥ 1, got [{}]",
             fmt::join(plan.sizes(), ", "));
   const int64_t b = plan.size(0);
   const double t_min = schedule.options().t_min;
   NoisedPlans out;
-  out.t = nn::RandRows({b}, generator, rows) * (1.0 - t_min) + t_min;
+  RSD_CHECK(time_power > 0.0, "the diffusion times' power must be positive, got {}", time_power);
+  const at::Tensor u = nn::RandRows({b}, generator, rows);
+  out.t = (time_power == 1.0 ? u : u.pow(time_power)) * (1.0 - t_min) + t_min;
   out.noise = nn::RandnRows({b, plan.size(1), plan.size(2)}, generator, rows);
   out.noise.select(1, 0).zero_();
   out.x_t = NoiseTo(schedule, plan, out.t, out.noise);

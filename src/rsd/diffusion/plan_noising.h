@@ -21,9 +21,10 @@ struct NoisedPlans {
 
 // Draws t ~ U(t_min, 1) and ε ~ N(0, I) from `generator`. With a RowSlice, `plan` is rows
 // [first, first + B) of a global batch: t and ε are drawn for all its rows and these are kept, so a
-// batch split between processes sees the noise the unsplit batch would.
+// batch split between processes sees the noise the unsplit batch would. time_power p warps the
+// times, t = t_min + (1 − t_min)·u^p (u the uniform draw): p = 1 is the uniform law, bit for bit.
 NoisedPlans NoisePlans(const NoiseSchedule& schedule, const at::Tensor& plan, at::Generator& generator,
-                       const core::RowSlice& rows = {});
+                       const core::RowSlice& rows = {}, double time_power = 1.0);
 
 // x_t = α(t)·plan + σ(t)·noise with frame 0 held at the plan's clean state: the forward process at
 // given times t [B] and noise [B, H+1, D] (NoisePlans draws both; `rsd plan --noise-time` fixes t).

@@ -25,6 +25,7 @@ nlohmann::json ModelOptionsToJson(const ModelOptions& o) {
           {"critic_heads", o.critic_heads},
           {"critic_risky_head", o.critic_risky_head},
           {"critic_input", o.critic_input},
+          {"critic_time_power", o.critic_time_power},
           {"ranking_critic", o.ranking_critic},
           {"quantiles", o.quantiles},
           {"monotone_quantiles", o.monotone_quantiles},
@@ -52,6 +53,7 @@ ModelOptions ModelOptionsFromJson(const nlohmann::json& j) {
   // Absent in models saved before they existed.
   o.critic_risky_head = j.value("critic_risky_head", 0.0);
   o.critic_input = j.value("critic_input", std::string("noisy"));
+  o.critic_time_power = j.value("critic_time_power", 1.0);
   o.ranking_critic = j.value("ranking_critic", std::string("none"));
   o.quantiles = j.at("quantiles");
   o.monotone_quantiles = j.at("monotone_quantiles");

@@ -23,6 +23,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   RSD_CHECK(m.ranking_critic == "none" || m.ranking_critic == "clean",
             "model.ranking_critic must be \"none\" (the guiding critic ranks, as in the paper) or \"clean\" "
             "(a second critic trained on clean plans ranks), got \"{}\"", m.ranking_critic);
+  m.critic_time_power = c.GetDouble("model.critic_time_power", m.critic_time_power);
   m.critic_risky_head = c.GetDouble("model.critic_risky_head", m.critic_risky_head);
   RSD_CHECK(m.critic_risky_head >= 0.0, "model.critic_risky_head is a loss weight (0 = off), got {}",
             m.critic_risky_head);
@@ -122,6 +123,9 @@ void CheckModelOptions(const ModelOptions& m, const std::string& where) {
             "{}: model.critic_risky_head must be 0 or positive, got {}", where, m.critic_risky_head);
   RSD_CHECK(m.critic_input == "noisy" || m.critic_input == "clean", "{}: model.critic_input '{}' is unknown; use noisy or clean",
             where, m.critic_input);
+  RSD_CHECK(m.critic_time_power >= 0.1 && m.critic_time_power <= 10.0,
+            "{}: model.critic_time_power must lie in [0.1, 10] (1 = uniform diffusion times, the default; "
+            "> 1 puts more of the critic's batches near t_min), got {}", where, m.critic_time_power);
   RSD_CHECK(m.ranking_critic == "none" || m.ranking_critic == "clean",
             "{}: model.ranking_critic '{}' is unknown; use none or clean", where, m.ranking_critic);
   RSD_CHECK(m.invdyn.kind == "mlp" || m.invdyn.kind == "diffusion", "{}: model.invdyn_kind '{}' is unknown; use mlp or diffusion",

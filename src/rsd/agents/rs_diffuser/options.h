@@ -40,6 +40,13 @@ struct ModelOptions {
   // on the denoiser's estimate x̂_0 (diffusion::Guide::ReadsCleanEstimate) — all of its capacity
   // goes to telling clean plans apart (docs/results/pointmass_cpu.md, session 7).
   std::string critic_input = "noisy";
+  // Where on the diffusion time line the noisy critic learns. Eq. 7 takes an expectation over k
+  // without saying which law; 1 (the default) is uniform, and the critic reads the planner's own
+  // draw (t, ε). p ≠ 1: the critic draws its own, t = t_min + (1 − t_min)·u^p with u ~ U(0, 1),
+  // so p > 1 gives the nearly clean plans, where crossing and detour differ most, a larger share
+  // of its batches (P(t < τ) ≈ τ^(1/p)). Training only; part of the model file. Ignored when
+  // critic_input = "clean" (that critic only ever sees t_min).
+  double critic_time_power = 1.0;
   // Beyond the paper: a second critic that only ranks. "clean": a quantile critic of the same
   // widths, trained beside the guiding one on clean data windows at t_min, scores the final
   // candidates (and the quantiles a plan reports); guidance keeps the critic above. One run gives

@@ -94,8 +94,10 @@ Losses RsDiffuser::GroupLossesAndGradients(const data::PlanBatch& batch, at::Gen
   if (options_.critic_input == "clean") {
     critic_x = cb.plan;
     critic_t = torch::full({cb.plan.size(0)}, options_.schedule.t_min, torch::kFloat32);
-  } else if (critic_batch != nullptr) {
-    const diffusion::NoisedPlans critic_noised = diffusion::NoisePlans(schedule_, cb.plan, generator, cb.slice);
+  } else if (critic_batch != nullptr || options_.critic_time_power != 1.0) {
+    // The critic's own draw: its own batch, or its own law of diffusion times (critic_time_power).
+    const diffusion::NoisedPlans critic_noised =
+        diffusion::NoisePlans(schedule_, cb.plan, generator, cb.slice, options_.critic_time_power);
     critic_x = critic_noised.x_t;
     critic_t = critic_noised.t;
   } else {
