@@ -1,0 +1,29 @@
+"""Summarises noise_time_scores.sh's JSON files: per diffusion time, each path's predicted
+CVaR_0.1 and mean (average ± spread over the 4 noise draws). Usage: summary.py DIR"""
+import glob
+import json
+import os
+import re
+import statistics
+import sys
+
+folder = sys.argv[1]
+scores = {}  # (t, path) -> [(cvar, mean)]
+for name in glob.glob(os.path.join(folder, "*_t*_*.json")):
+    m = re.match(r"(.+)_t([0-9.]+)_(?:draw|ss)\d+\.json", os.path.basename(name))
+    s = json.load(open(name))
+    scores.setdefault((float(m.group(2)), m.group(1)), []).append((s["predicted_cvar_0.1"], s["predicted_mean"]))
+paths = ["cross", "detour_down_left", "detour_left_down"]
+print("| t | " + " | ".join(f"{p} CVaR_0.1 / mean" for p in paths) + " |")
+print("|---" * (len(paths) + 1) + "|")
+for t in sorted({t for t, _ in scores}):
+    cells = []
+    for p in paths:
+        v = scores.get((t, p), [])
+        if not v:
+            cells.append("")
+            continue
+        c = [x[0] for x in v]
+        mu = [x[1] for x in v]
+        cells.append(f"{statistics.mean(c):.1f} ± {statistics.pstdev(c):.1f} / {statistics.mean(mu):.1f}")
+    print(f"| {t:g} | " + " | ".join(cells) + " |")
