@@ -107,7 +107,7 @@ set_property(TEST ThreeBehaviours DistributedBaselines TrainThreads APPEND PROPE
 # the unit tests' (Baselines.DeterministicAndResumeIsBitExact, RsDiffuserTraining.Resume*,
 # ThreeBehaviours, EndToEnd's batched-against-one-by-one evaluation, TrainThreads). So .ci/run's
 # extra passes under other kernel settings (OPENBLAS_CORETYPE, RSD_KERNELS) leave them out: on an
-# AVX-512 machine those are three passes, and the plumbing is about half of each.
+# AVX-512 machine those are three passes, and these six are the suite's longest multi-process tests.
 set_property(TEST BadInputs KillAndResume Suite Distributed DistributedBaselines APPEND PROPERTY LABELS plumbing)
 
 # `import rsd` (issue #22): the Python module against the CLI, with .venv's Gymnasium when

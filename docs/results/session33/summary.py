@@ -9,8 +9,8 @@ import sys
 
 folder = sys.argv[1]
 scores = {}  # (t, path) -> [(cvar, mean)]
-for name in glob.glob(os.path.join(folder, "*_t*_*.json")):
-    m = re.match(r"(.+)_t([0-9.]+)_(?:draw|ss)\d+\.json", os.path.basename(name))
+for name in glob.glob(os.path.join(folder, "*_t*_draw*.json")):
+    m = re.match(r"(.+)_t([0-9.]+)_draw\d+\.json", os.path.basename(name))
     s = json.load(open(name))
     scores.setdefault((float(m.group(2)), m.group(1)), []).append((s["predicted_cvar_0.1"], s["predicted_mean"]))
 paths = ["cross", "detour_down_left", "detour_left_down"]
