@@ -43,6 +43,9 @@ def main():
     p.add_argument("--out", required=True)
     p.add_argument("--windows", type=int, default=2000)
     p.add_argument("--times", default="0.001,0.05,0.1,0.2,0.4,0.6,0.8,1.0")
+    # Windows start only at rows >= this one (session 34: the detours file's scripted episodes begin
+    # at metadata/scripted_first_row = 11000, where crossings and detours sit side by side).
+    p.add_argument("--first-row", type=int, default=0)
     a = p.parse_args()
     os.makedirs(a.out, exist_ok=True)
 
@@ -67,7 +70,7 @@ def main():
         episode_end[t] = nxt
 
     rng = np.random.default_rng(12345)
-    starts = np.sort(rng.choice(n, size=min(a.windows, n), replace=False))
+    starts = np.sort(a.first_row + rng.choice(n - a.first_row, size=min(a.windows, n - a.first_row), replace=False))
     frames = np.minimum(starts[:, None] + np.arange(horizon + 1)[None, :], episode_end[starts][:, None] - 1)
     windows = obs[frames]  # [M, H+1, D]
     targets = rtg[starts]
@@ -108,7 +111,7 @@ def main():
             "rest_realised_cvar": cvar(targets[rest]),
         })
         print(json.dumps(rows[-1]))
-    summary = {"run": a.run, "seed": a.seed, "data": a.data, "windows": int(len(starts)), "horizon": horizon,
+    summary = {"run": a.run, "seed": a.seed, "data": a.data, "first_row": a.first_row, "windows": int(len(starts)), "horizon": horizon,
                "gamma": gamma, "calibration_bound": 4 * float(np.sqrt(0.25 / len(starts))), "by_time": rows}
     json.dump(summary, open(os.path.join(a.out, "critic_noise_levels.json"), "w"), indent=2)
 
