@@ -1,8 +1,8 @@
 """Per-seed, paired: the paper row (uniform critic times) against the rs-diffuser-lowt extra
-(critic_time_power = 3) of a pointmass_detours_cpu suite — same data, same seeds, same 100
-protocol episodes. Prints mean / CVaR_0.1 / violations per episode for each risk and guidance
-scale, then the CVaR_0.1 differences. Usage: paired.py [RESULTS] (default results/pm_detours, or
-an exported docs/results/suites/pointmass_detours_cpu)."""
+(critic_time_power = 3) of a PointMass suite — pointmass_detours_cpu or pointmass_cpu, the same
+data, seeds and 100 protocol episodes for both rows. Prints mean / CVaR_0.1 / violations per
+episode for each risk and guidance scale, then the CVaR_0.1 differences. Usage: paired.py [RESULTS]
+(default results/pm_detours; or results/pm_portable, or an exported docs/results/suites/<suite>)."""
 import json
 import os
 import statistics
