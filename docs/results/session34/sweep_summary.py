@@ -4,22 +4,18 @@ guiding critic's predicted CVaR_0.1 of the three hand-drawn PointMass paths (mea
 noise draws; truth: crossing ~ -100, detours ~ -12) and, on 2,000 windows of the scripted
 episodes, its coverage error and the Spearman of predicted CVaR_0.1 against the window's return.
 Usage: sweep_summary.py DIR [DIR ...]   (each DIR named p<power>, holding paths/ and windows_*/)"""
-import glob
 import json
 import os
-import re
 import statistics
 import sys
 
-PATHS = ["cross", "detour_down_left", "detour_left_down"]
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "session33"))
+from summary import PATHS, read_scores  # noqa: E402  (session 33's reader of noise_time_scores.sh's files)
 
 
 def path_scores(folder):
-    scores = {}
-    for name in glob.glob(os.path.join(folder, "paths", "*_t*_draw*.json")):
-        m = re.match(r"(.+)_t([0-9.]+)_draw\d+\.json", os.path.basename(name))
-        scores.setdefault((float(m.group(2)), m.group(1)), []).append(json.load(open(name))["predicted_cvar_0.1"])
-    return {k: statistics.mean(v) for k, v in scores.items()}
+    """(t, path) -> predicted CVaR_0.1, the mean over the noise draws."""
+    return {k: statistics.mean(c for c, _ in v) for k, v in read_scores(os.path.join(folder, "paths")).items()}
 
 
 def windows(folder, which):
