@@ -35,7 +35,7 @@ target_link_libraries(rsd_test_support INTERFACE rsd::nn rsd::diffusion rsd::cri
 rsd_add_test_binary(rsd_model_tests fast
   model/diffusion_test.cc model/critic_test.cc model/rs_diffuser_test.cc
   model/inverse_dynamics_test.cc model/gelu_test.cc model/fused_dit_test.cc model/preset_test.cc
-  model/dit_training_ops_test.cc model/amx_bf16_test.cc model/runtime_test.cc model/layer_norm_test.cc)
+  model/dit_training_ops_test.cc model/amx_bf16_test.cc model/avx512_bf16_test.cc model/runtime_test.cc model/layer_norm_test.cc)
 target_compile_definitions(rsd_model_tests PRIVATE RSD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One ctest entry for the whole binary: its tests share one trained model (SetUpTestSuite), which

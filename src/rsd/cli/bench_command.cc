@@ -43,7 +43,7 @@ namespace {
 struct BenchArgs {
   std::string what = "plan";
   std::string kernels = "fused";  // plan/eval: fused DiT path or the LibTorch modules
-  std::string products = "fp32";  // train/critic: FP32 or AMX-BF16 training products
+  std::string products = "fp32";  // FP32 or BF16 products (training: AMX-BF16 only)
   int threads = 1;
   int batch = 256;
   int obs_dim = 4;
@@ -191,7 +191,10 @@ nlohmann::json RunBench(const BenchArgs& a) {
   if (a.kernels == "fused-avx2") nn::SetPackedKernel(nn::PackedKernel::kAvx2);
   // libtorch: no rsd product anywhere — FastLinear inside the modules falls back to torch's Linear.
   if (a.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
-  nn::SetTrainingProducts(nn::ParseProducts(a.products, "--products"));
+  // --products is training's precision for train/critic, the planning path's for plan/eval
+  // (SetPlanOptions applies it there): each refuses a CPU without its BF16 kernel.
+  const nn::Products products = nn::ParseProducts(a.products, "--products");
+  if (a.what == "train" || a.what == "critic") nn::SetTrainingProducts(products);
   RSD_CHECK(a.products == "fp32" || a.kernels != "libtorch", "--products {} needs rsd's kernels (--kernels fused); "
             "the LibTorch modules run FP32 only", a.products);
   torch::manual_seed(0);
@@ -284,6 +287,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
     out["kernels"] = a.kernels;
     out["products"] = a.products;
     if (po.fused) out["packed_kernel"] = nn::PackedKernelName(nn::ActivePackedKernel());
+    if (a.products == "bf16") out["bf16_kernel"] = nn::Bf16KernelName(nn::ActiveBf16Kernel());
     model.SetPlanOptions(po);
     if (a.what == "plan") {
       const at::Tensor obs = torch::rand({a.plans, a.obs_dim});
@@ -323,8 +327,8 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
                   "FastLinear products), fused-avx2, or libtorch (LibTorch's modules and products only)")
       ->default_val("fused");
   cmd->add_option("--products", a->products,
-                  "fp32 (the default) or bf16: the products (training's, or the fused planning path's) on "
-                  "AMX-BF16 tiles, BF16 operands with FP32 sums; CPUs with AMX-BF16 only")
+                  "fp32 (the default) or bf16: BF16 operands with FP32 sums for the fused planning path's "
+                  "products (AMX-BF16 tiles, else AVX512-BF16) or training's (AMX-BF16 only)")
       ->default_val("fp32");
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);

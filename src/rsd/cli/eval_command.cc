@@ -399,7 +399,7 @@ void RunEval(const EvalArgs& args) {
     if (!args.kernels.empty()) options.fused = args.kernels == "fused";
     if (!args.products.empty()) options.products = args.products;
     agents::CheckPlanProducts(options);
-    nn::SetPlanningProducts(nn::ParseProducts(options.products));  // a CPU without AMX-BF16 fails here, not in a job
+    nn::SetPlanningProducts(nn::ParseProducts(options.products));  // a CPU without BF16 fails here, not in a job
     // libtorch: the modules on torch's own products too (FastLinear falls back without the kernel).
     if (args.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
     if (risk_spec == "none") options.sampler.guide_scale = 0.0;
@@ -489,6 +489,7 @@ void RunEval(const EvalArgs& args) {
         {"inference_kernels", options.fused ? std::string("fused-") + nn::PackedKernelName(nn::ActivePackedKernel())
                                             : std::string("libtorch")},
         {"inference_products", options.products},
+        {"bf16_kernel", options.products == "bf16" ? nn::Bf16KernelName(nn::ActiveBf16Kernel()) : "none"},
         {"per_seed", per_seed},
         {"aggregate", eval::ToJson(agg)},
         {"cost",
@@ -543,8 +544,8 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
                   "planning kernels: fused (rsd's packed kernels) or libtorch (the modules); default: plan.fused")
       ->check(CLI::IsMember({"fused", "libtorch"}));
   cmd->add_option("--products", args->products,
-                  "the fused planning path's products: fp32, or bf16 (BF16 operands, FP32 sums, on AMX-BF16 tiles; "
-                  "CPUs that have them); default: plan.products")
+                  "the fused planning path's products: fp32, or bf16 (BF16 operands, FP32 sums: AMX-BF16 tiles, "
+                  "else AVX512-BF16; CPUs that have one); default: plan.products")
       ->check(CLI::IsMember({"fp32", "bf16"}));
   cmd->add_flag("--no-reference", args->no_reference, "with a risk list, do not add `none`");
   cmd->add_flag("--calibration", args->calibration,

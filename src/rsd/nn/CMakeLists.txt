@@ -1,5 +1,5 @@
 rsd_add_library(nn
-  SOURCES mlp.cc time_embedding.cc dit.cc ema.cc gelu.cc runtime.cc fused_ops.cc packed_linear.cc fused_dit.cc fast_linear.cc dit_training_ops.cc amx_bf16.cc row_draws.cc layer_norm.cc
+  SOURCES mlp.cc time_embedding.cc dit.cc ema.cc gelu.cc runtime.cc fused_ops.cc packed_linear.cc fused_dit.cc fast_linear.cc dit_training_ops.cc amx_bf16.cc avx512_bf16.cc row_draws.cc layer_norm.cc
   DEPS rsd::core rsd_torch ${CMAKE_DL_LIBS})
 # The GELU and softmax-exponential loops vectorise only when GCC may evaluate both sides of their
 # clamps (select instead of branch), which IEEE trap semantics forbid; nothing in rsd relies on

@@ -286,26 +286,38 @@ void PackedLinear::Refresh(Packing& packing, bool transpose, int64_t panel) {
 void PackedLinear::MultiplyBf16(Bf16Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
   const at::Tensor& w = layer_.weight;
   const int64_t out = layer_.out, in = layer_.in;
-  if (packing.version != w._version() || packing.storage != w.data_ptr()) {
-    // B = Wᵀ [in, out] for the forward (read transposed from W's [out, in]), W [out, in] for dX.
-    AmxPackB(w.data_ptr<float>(), transpose, in, transpose ? in : out, transpose ? out : in, packing.b);
+  // B = Wᵀ [in, out] for the forward (read transposed from W's [out, in]), W [out, in] for dX.
+  const int64_t k = transpose ? in : out, n = transpose ? out : in;
+  const Bf16Kernel kernel = ActiveBf16Kernel();
+  if (packing.version != w._version() || packing.storage != w.data_ptr() || packing.kernel != kernel) {
+    if (kernel == Bf16Kernel::kAmx) {
+      AmxPackB(w.data_ptr<float>(), transpose, in, k, n, packing.amx);
+    } else {
+      Avx512Bf16PackB(w.data_ptr<float>(), transpose, in, k, n, packing.avx512);
+    }
     packing.version = w._version();
     packing.storage = w.data_ptr();
+    packing.kernel = kernel;
   }
-  const int64_t k = transpose ? in : out, n = transpose ? out : in;
   const float* bias = transpose ? layer_.bias.data_ptr<float>() : nullptr;
   ForBands(rows, ProductFlops(rows, k, n), [&](int64_t r0, int64_t count) {
-    AmxBf16GemmPacked(a + r0 * k, k, count, packing.b, bias, c + r0 * n);
+    if (kernel == Bf16Kernel::kAmx) {
+      AmxBf16GemmPacked(a + r0 * k, k, count, packing.amx, bias, c + r0 * n);
+    } else {
+      Avx512Bf16GemmPacked(a + r0 * k, k, count, packing.avx512, bias, c + r0 * n);
+    }
   });
 }
 
 void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
-  if (ActivePlanningProducts() == Products::kBf16 && rows > 0) {
+  const int64_t n = transpose ? layer_.out : layer_.in;
+  // BF16: AMX takes any width; vdpbf16ps's 32-column panels leave a narrower layer on FP32.
+  if (ActivePlanningProducts() == Products::kBf16 && rows > 0 &&
+      (ActiveBf16Kernel() == Bf16Kernel::kAmx || Avx512Bf16Supports(n))) {
     MultiplyBf16(transpose ? bf16_forward_ : bf16_backward_, transpose, a, rows, c);
     return;
   }
   PackedKernel kernel = LoadKernel();
-  const int64_t n = transpose ? layer_.out : layer_.in;
   // AVX-512 panels are 32 wide; a width that is only a multiple of 16 takes the AVX2 kernel.
   if (kernel == PackedKernel::kAvx512 && n % kAvx512Panel != 0) kernel = PackedKernel::kAvx2;
   if (kernel == PackedKernel::kBlas || n % kAvx2Panel != 0) {
@@ -337,18 +349,75 @@ namespace {
 std::atomic<int> g_training_products{static_cast<int>(Products::kFp32)};
 std::atomic<int> g_planning_products{static_cast<int>(Products::kFp32)};
 
-// Stores `products` into a process-wide switch; BF16 needs AMX-BF16 (`key` names the setting).
-void StoreProducts(std::atomic<int>& target, Products products, const char* key) {
-  RSD_CHECK(products != Products::kBf16 || AmxBf16Available(),
-            "{} = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later) and an OS that grants its "
-            "tile state; this machine has none: use \"fp32\"", key);
-  target.store(static_cast<int>(products));
+// The best BF16 kernel this CPU runs, or the one RSD_BF16_KERNEL=amx|avx512bf16 names (to compare
+// the two on a Xeon that has both).
+Bf16Kernel DetectBf16Kernel() {
+  const char* env = std::getenv("RSD_BF16_KERNEL");
+  if (env != nullptr && *env != '\0') {
+    const std::string name(env);
+    for (const Bf16Kernel k : {Bf16Kernel::kAmx, Bf16Kernel::kAvx512Bf16}) {
+      if (name != Bf16KernelName(k)) continue;
+      RSD_CHECK(Bf16KernelSupported(k), "RSD_BF16_KERNEL={}: this CPU cannot run it; unset RSD_BF16_KERNEL", name);
+      return k;
+    }
+    RSD_FAIL("RSD_BF16_KERNEL='{}' is unknown; use amx or avx512bf16 (or unset it)", name);
+  }
+  if (AmxBf16Available()) return Bf16Kernel::kAmx;
+  if (Avx512Bf16Available()) return Bf16Kernel::kAvx512Bf16;
+  return Bf16Kernel::kNone;
 }
+// The BF16 kernel in use; kUnset until the first call resolves it from the CPU.
+std::atomic<int> g_bf16_kernel{kUnset};
 }  // namespace
 
-void SetTrainingProducts(Products products) { StoreProducts(g_training_products, products, "train.products"); }
+Bf16Kernel ActiveBf16Kernel() {
+  int k = g_bf16_kernel.load();
+  if (k == kUnset) {
+    k = static_cast<int>(DetectBf16Kernel());
+    int expected = kUnset;
+    if (!g_bf16_kernel.compare_exchange_strong(expected, k)) k = expected;
+  }
+  return static_cast<Bf16Kernel>(k);
+}
+
+bool Bf16KernelSupported(Bf16Kernel kernel) {
+  switch (kernel) {
+    case Bf16Kernel::kNone: return true;
+    case Bf16Kernel::kAmx: return AmxBf16Available();
+    case Bf16Kernel::kAvx512Bf16: return Avx512Bf16Available();
+  }
+  return false;
+}
+
+void SetBf16Kernel(Bf16Kernel kernel) {
+  RSD_CHECK(Bf16KernelSupported(kernel), "this CPU cannot run the {} BF16 kernel", Bf16KernelName(kernel));
+  g_bf16_kernel.store(static_cast<int>(kernel));
+}
+
+const char* Bf16KernelName(Bf16Kernel kernel) {
+  switch (kernel) {
+    case Bf16Kernel::kNone: return "none";
+    case Bf16Kernel::kAmx: return "amx";
+    case Bf16Kernel::kAvx512Bf16: return "avx512bf16";
+  }
+  return "?";
+}
+
+void SetTrainingProducts(Products products) {
+  RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() == Bf16Kernel::kAmx,
+            "train.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later) and an OS that "
+            "grants its tile state; this machine has {}: use \"fp32\"",
+            Avx512Bf16Available() ? "AVX512-BF16 only, which runs plan.products = \"bf16\" but not training's"
+                                  : "none");
+  g_training_products.store(static_cast<int>(products));
+}
 Products ActiveTrainingProducts() { return static_cast<Products>(g_training_products.load()); }
-void SetPlanningProducts(Products products) { StoreProducts(g_planning_products, products, "plan.products"); }
+void SetPlanningProducts(Products products) {
+  RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() != Bf16Kernel::kNone,
+            "plan.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later, the OS granting "
+            "its tile state) or AVX512-BF16 (e.g. AMD Zen 4 and later); this machine has neither: use \"fp32\"");
+  g_planning_products.store(static_cast<int>(products));
+}
 Products ActivePlanningProducts() { return static_cast<Products>(g_planning_products.load()); }
 
 const char* ProductsName(Products products) {
@@ -358,7 +427,8 @@ const char* ProductsName(Products products) {
 Products ParseProducts(const std::string& name, const std::string& key) {
   if (name == "fp32") return Products::kFp32;
   if (name == "bf16") return Products::kBf16;
-  RSD_FAIL("{} '{}' is unknown; use \"fp32\" or \"bf16\" (BF16 products on AMX-BF16 CPUs only)", key, name);
+  RSD_FAIL("{} '{}' is unknown; use \"fp32\" or \"bf16\" (BF16 products on CPUs with AMX-BF16 or AVX512-BF16)",
+           key, name);
 }
 
 void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb,

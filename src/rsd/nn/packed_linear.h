@@ -12,9 +12,11 @@
 // tiles), else the BLAS. Widths that the panel does not divide fall back a step (to AVX2 for a
 // multiple of 16, else the BLAS). These are rsd's own loops, so they do not depend on the kernel
 // set OpenBLAS was told to use (OPENBLAS_CORETYPE); SetPackedKernel picks one for tests and benches.
-// With SetPlanningProducts(Products::kBf16) every product runs on AMX-BF16 tiles instead, from a
-// BF16 copy of the weight packed the same way (once per version). Large products are split into
-// bands of rows on the intra-op threads; the bits do not depend on the thread count.
+// With SetPlanningProducts(Products::kBf16) the products take BF16 operands with FP32 sums instead,
+// from a BF16 copy of the weight packed once per version: on AMX-BF16 tiles where the CPU has them
+// (nn/amx_bf16.h), else with AVX512-BF16's `vdpbf16ps` (nn/avx512_bf16.h; widths of a multiple of
+// 32 — the few narrower layers keep FP32). Large products are split into bands of rows on the
+// intra-op threads; the bits do not depend on the thread count.
 //
 //   rsd::nn::PackedLinear fc1(rsd::nn::BindLinear(block, "fc1"));
 //   fc1.Forward(x, rows, y);             // y = x·Wᵀ + b
@@ -26,6 +28,7 @@
 #include <vector>
 
 #include "rsd/nn/amx_bf16.h"
+#include "rsd/nn/avx512_bf16.h"
 #include "rsd/nn/fused_ops.h"
 
 namespace rsd::nn {
@@ -61,10 +64,24 @@ void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b
 
 // The precision of PackedLinear's products (the fused planning path: a guided decision's forward
 // passes and guidance gradients), process-wide and separate from training's: FP32 (the default), or
-// BF16 operands with FP32 sums on AMX tiles, each weight rounded and packed once per version.
-// kBf16 on a CPU without AMX-BF16 throws rsd::Error saying so. Runs report it (`plan.products`).
+// BF16 operands with FP32 sums (ActiveBf16Kernel below), each weight rounded and packed once per
+// version. kBf16 on a CPU with neither AMX-BF16 nor AVX512-BF16 throws rsd::Error saying so. Runs
+// report it (`plan.products`, and the kernel as `bf16_kernel`).
 void SetPlanningProducts(Products products);
 Products ActivePlanningProducts();
+
+// Which instructions run BF16 products: AMX-BF16 tiles (`tdpbf16ps`, Intel Sapphire Rapids and
+// later, where the OS grants the tile state), else AVX512-BF16 (`vdpbf16ps`, e.g. AMD Zen 4 / 5),
+// else none. AMX comes first: its tile does 16,384 FLOPs per instruction, and on the Xeons that
+// have both, `vdpbf16ps` issues on one port and only matches FP32 (docs/results/speed_cpu.md).
+// Training's BF16 products run on AMX only. SetBf16Kernel picks one for tests and benches, as does
+// RSD_BF16_KERNEL=amx|avx512bf16 for a process (both throw rsd::Error when this CPU cannot run it);
+// otherwise the best this CPU runs.
+enum class Bf16Kernel { kNone, kAmx, kAvx512Bf16 };
+Bf16Kernel ActiveBf16Kernel();
+bool Bf16KernelSupported(Bf16Kernel kernel);
+void SetBf16Kernel(Bf16Kernel kernel);
+const char* Bf16KernelName(Bf16Kernel kernel);  // "none", "amx", "avx512bf16"
 
 class PackedLinear {
  public:
@@ -75,7 +92,7 @@ class PackedLinear {
   int64_t in() const { return layer_.in; }
   int64_t out() const { return layer_.out; }
 
-  // y[rows, out] = x[rows, in]·Wᵀ + b (on AMX-BF16 tiles when SetPlanningProducts chose them).
+  // y[rows, out] = x[rows, in]·Wᵀ + b (BF16 products when SetPlanningProducts chose them).
   void Forward(const float* x, int64_t rows, float* y);
   // dx[rows, in] = dy[rows, out]·W.
   void BackwardInput(const float* dy, int64_t rows, float* dx);
@@ -92,11 +109,14 @@ class PackedLinear {
   void Refresh(Packing& packing, bool transpose, int64_t panel);
   // c = a·B (+ b for the forward) with the active kernel.
   void Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c);
-  // The same product on AMX tiles (ActivePlanningProducts() == kBf16), B packed as BF16 pairs.
+  // The same product in BF16 (ActivePlanningProducts() == kBf16) on ActiveBf16Kernel(), B
+  // packed in that kernel's BF16 pair layout.
   struct Bf16Packing {
-    AmxPackedB b;
+    AmxPackedB amx;
+    Bf16PairPanels avx512;
     int64_t version = -1;
     const void* storage = nullptr;
+    Bf16Kernel kernel = Bf16Kernel::kNone;
   };
   void MultiplyBf16(Bf16Packing& packing, bool transpose, const float* a, int64_t rows, float* c);
 

@@ -95,8 +95,9 @@ struct PlanOptions {
   // Denoiser, guidance and ranking on the fused DiT path (nn/fused_dit.h); false: LibTorch modules.
   // Same results within float rounding; the fused path is the fast one (docs/results/speed_cpu.md).
   bool fused = true;
-  // The fused path's products: "fp32", or "bf16" for BF16 operands with FP32 sums on AMX tiles
-  // (nn/packed_linear.h, SetPlanningProducts; CPUs with AMX-BF16 only). Needs fused = true.
+  // The fused path's products: "fp32", or "bf16" for BF16 operands with FP32 sums on AMX-BF16
+  // tiles, else AVX512-BF16's vdpbf16ps (nn/packed_linear.h, SetPlanningProducts; CPUs with one of
+  // them). Needs fused = true.
   std::string products = "fp32";
 };
 
@@ -113,7 +114,7 @@ struct RsDiffuserOptions {
 void CheckModelOptions(const ModelOptions& options, const std::string& where);
 
 // plan.products names a known precision and, if not FP32, comes with the fused path (the LibTorch
-// modules run FP32 only). Whether the CPU has AMX-BF16 is checked where it is applied.
+// modules run FP32 only). Whether the CPU has BF16 products is checked where it is applied.
 void CheckPlanProducts(const PlanOptions& options);
 
 RsDiffuserOptions ReadRsDiffuserOptions(core::Config& config);

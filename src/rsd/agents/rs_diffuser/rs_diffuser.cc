@@ -252,7 +252,7 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
             "plan.execute (actions run per plan) must lie in [1, horizon = {}], got {}", options_.horizon,
             options.execute);
   CheckPlanProducts(options);
-  // Process-wide (nn/packed_linear.h); throws on a CPU without AMX-BF16.
+  // Process-wide (nn/packed_linear.h); throws on a CPU with neither AMX-BF16 nor AVX512-BF16.
   nn::SetPlanningProducts(nn::ParseProducts(options.products));
   plan_options_ = options;
   guide_.reset();

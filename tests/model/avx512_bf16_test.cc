@@ -1,0 +1,202 @@
+// The AVX512-BF16 products (nn/avx512_bf16.h) and the planning path's choice of BF16 kernel
+// (nn/packed_linear.h: AMX-BF16, else AVX512-BF16).
+//
+// The bound, as for the AMX kernel: each operand is rounded to BF16 (relative error ≤ 2⁻⁹ each),
+// so the sum is off by at most ≈ 2⁻⁸·Σ|a||b| plus FP32 summation rounding; the test allows
+// 2⁻⁷·Σ|a||b| and requires exact results on small integers (BF16 holds them, and their FP32 sums
+// are exact), so a swapped pair (B[2p] and B[2p + 1] exchanged), a wrong panel offset, an odd k's
+// padding or a dropped remainder tile fails by order 1. The kernel tests skip (saying so) on CPUs
+// without AVX512-BF16; the refusal tests run everywhere.
+#include <torch/torch.h>
+
+#include <vector>
+
+#include "rsd/core/error.h"
+#include "rsd/nn/avx512_bf16.h"
+#include "rsd/nn/dit.h"
+#include "rsd/nn/packed_linear.h"
+#include "test_util.h"
+
+namespace rsd::nn {
+namespace {
+
+#define SKIP_WITHOUT_AVX512_BF16() \
+  if (!Avx512Bf16Available()) GTEST_SKIP() << "this CPU has no AVX512-BF16"
+
+struct Case {
+  int64_t m, k, n;
+  bool b_trans, bias;
+};
+
+// Planner-sized products (33 frames × d 256, its 4× MLP), a 50-plan batch, odd k, rows that are
+// no multiple of the 11-row tile or of the 66-row chunk, a single row and a single k term.
+const Case kCases[] = {
+    {33, 256, 1024, true, true}, {33, 1024, 256, false, false}, {1650, 64, 192, true, true},
+    {37, 45, 32, false, true},   {70, 33, 96, true, false},     {5, 3, 64, false, true},
+    {1, 1, 32, true, false},     {67, 17, 32, false, false},
+};
+
+at::Tensor Draw(int64_t rows, int64_t cols, bool integers) {
+  return integers ? torch::randint(-8, 9, {rows, cols}).to(at::kFloat) : torch::randn({rows, cols});
+}
+
+void ExpectWithinBf16Bound(const Case& c, bool integers) {
+  torch::manual_seed(c.m * 131 + c.k * 17 + c.n);
+  const at::Tensor a = Draw(c.m, c.k, integers);
+  const at::Tensor b = c.b_trans ? Draw(c.n, c.k, integers) : Draw(c.k, c.n, integers);
+  const at::Tensor bias = Draw(1, c.n, integers).squeeze(0);
+  Bf16PairPanels packed;
+  Avx512Bf16PackB(b.data_ptr<float>(), c.b_trans, b.size(1), c.k, c.n, packed);
+  at::Tensor out = torch::full({c.m, c.n}, std::nanf(""));
+  Avx512Bf16GemmPacked(a.data_ptr<float>(), c.k, c.m, packed, c.bias ? bias.data_ptr<float>() : nullptr,
+                       out.data_ptr<float>());
+  const at::Tensor a64 = a.to(at::kDouble), b64 = (c.b_trans ? b.t() : b).to(at::kDouble);
+  at::Tensor exact = a64.matmul(b64);
+  if (c.bias) exact = exact + bias.to(at::kDouble);
+  const std::string name = fmt::format("m {} k {} n {} b_trans {} bias {}", c.m, c.k, c.n, c.b_trans, c.bias);
+  ASSERT_FALSE(torch::isnan(out).any().item<bool>()) << name << ": an output was not written";
+  if (integers) {
+    EXPECT_TRUE(torch::equal(out.to(at::kDouble), exact)) << name;
+    return;
+  }
+  const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
+  EXPECT_LE(((out.to(at::kDouble) - exact).abs() - bound).max().item<double>(), 0.0) << name;
+}
+
+TEST(Avx512Bf16, ProductsWithinBf16RoundingOfExact) {
+  SKIP_WITHOUT_AVX512_BF16();
+  for (const Case& c : kCases) ExpectWithinBf16Bound(c, /*integers=*/false);
+}
+
+TEST(Avx512Bf16, ExactOnValuesBf16Holds) {
+  SKIP_WITHOUT_AVX512_BF16();
+  for (const Case& c : kCases) ExpectWithinBf16Bound(c, /*integers=*/true);
+}
+
+// Rows are independent: a band of them (what each intra-op thread computes) gives the whole
+// product's bits, wherever the band starts relative to the tiles and chunks.
+TEST(Avx512Bf16, BandsOfRowsGiveTheSameBits) {
+  SKIP_WITHOUT_AVX512_BF16();
+  torch::manual_seed(13);
+  const int64_t m = 100, k = 75, n = 64;
+  const at::Tensor a = torch::randn({m, k}), b = torch::randn({k, n}), bias = torch::randn({n});
+  Bf16PairPanels packed;
+  Avx512Bf16PackB(b.data_ptr<float>(), false, n, k, n, packed);
+  at::Tensor whole = torch::empty({m, n}), banded = torch::empty({m, n});
+  Avx512Bf16GemmPacked(a.data_ptr<float>(), k, m, packed, bias.data_ptr<float>(), whole.data_ptr<float>());
+  for (const auto& [first, count] : std::vector<std::pair<int64_t, int64_t>>{{0, 17}, {17, 60}, {77, 23}}) {
+    Avx512Bf16GemmPacked(a.data_ptr<float>() + first * k, k, count, packed, bias.data_ptr<float>(),
+                         banded.data_ptr<float>() + first * n);
+  }
+  EXPECT_TRUE(torch::equal(whole, banded));
+}
+
+TEST(Avx512Bf16, WidthThatIsNoMultipleOf32IsRefused) {
+  SKIP_WITHOUT_AVX512_BF16();
+  const std::vector<float> b(3 * 40, 1.0F);
+  Bf16PairPanels packed;
+  try {
+    Avx512Bf16PackB(b.data(), false, 40, 3, 40, packed);
+    ADD_FAILURE() << "n = 40 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(e.message().find("40 is not a multiple of 32"), std::string::npos) << e.message();
+  }
+}
+
+// PackedLinear under SetPlanningProducts(kBf16) on every BF16 kernel this CPU runs: forward and
+// input gradient within the BF16 bound and unequal to FP32's (the switch takes effect), a weight
+// update re-packs (its version counter), a layer too narrow for vdpbf16ps's panels keeps FP32's
+// bits, and FP32 comes back bit for bit when switched off.
+TEST(Avx512Bf16, PlanningProductsOnEveryBf16KernelThisCpuRuns) {
+  std::vector<Bf16Kernel> kernels;
+  for (const Bf16Kernel k : {Bf16Kernel::kAmx, Bf16Kernel::kAvx512Bf16}) {
+    if (Bf16KernelSupported(k)) kernels.push_back(k);
+  }
+  if (kernels.empty()) GTEST_SKIP() << "this CPU has neither AMX-BF16 nor AVX512-BF16";
+  const Bf16Kernel before = ActiveBf16Kernel();
+  torch::manual_seed(12);
+  torch::nn::Module holder;
+  const torch::nn::Linear layer = holder.register_module("fc", torch::nn::Linear(64, 96));
+  const torch::nn::Linear narrow = holder.register_module("head", torch::nn::Linear(64, 4));
+  PackedLinear packed(BindLinear(holder, "fc")), packed_narrow(BindLinear(holder, "head"));
+  const at::Tensor x = torch::randn({33, 64}), dy = torch::randn({33, 96});
+  const auto forward = [&](PackedLinear& l) {
+    at::Tensor y = torch::empty({33, l.out()});
+    l.Forward(x.data_ptr<float>(), 33, y.data_ptr<float>());
+    return y;
+  };
+  const auto backward = [&] {
+    at::Tensor dx = torch::empty({33, 64});
+    packed.BackwardInput(dy.data_ptr<float>(), 33, dx.data_ptr<float>());
+    return dx;
+  };
+  const auto within = [&](const at::Tensor& got, const at::Tensor& a, const at::Tensor& b_t, const at::Tensor& add) {
+    const at::Tensor a64 = a.to(at::kDouble), b64 = b_t.to(at::kDouble);
+    const at::Tensor exact = a64.matmul(b64) + add.to(at::kDouble);
+    const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
+    return ((got.to(at::kDouble) - exact).abs() - bound).max().item<double>() <= 0.0;
+  };
+  const at::Tensor y32 = forward(packed), dx32 = backward(), narrow32 = forward(packed_narrow);
+  const at::Tensor zero = torch::zeros({64});
+  for (const Bf16Kernel kernel : kernels) {
+    SCOPED_TRACE(Bf16KernelName(kernel));
+    SetBf16Kernel(kernel);
+    SetPlanningProducts(Products::kBf16);
+    at::Tensor y16 = forward(packed), dx16 = backward();
+    EXPECT_TRUE(within(y16, x, layer->weight.detach().t(), layer->bias.detach()));
+    EXPECT_TRUE(within(dx16, dy, layer->weight.detach(), zero));
+    EXPECT_FALSE(torch::equal(y16, y32));
+    if (kernel == Bf16Kernel::kAvx512Bf16) {
+      EXPECT_TRUE(torch::equal(forward(packed_narrow), narrow32));
+    }
+    {
+      torch::NoGradGuard no_grad;
+      layer->weight.mul_(-2.0);  // bumps the version: the packed BF16 copy must follow
+    }
+    y16 = forward(packed);
+    dx16 = backward();
+    EXPECT_TRUE(within(y16, x, layer->weight.detach().t(), layer->bias.detach()));
+    EXPECT_TRUE(within(dx16, dy, layer->weight.detach(), zero));
+    SetPlanningProducts(Products::kFp32);
+    {
+      torch::NoGradGuard no_grad;
+      layer->weight.div_(-2.0);  // ×(−2) then ÷(−2) restores W exactly
+    }
+    EXPECT_TRUE(torch::equal(forward(packed), y32));
+    EXPECT_TRUE(torch::equal(backward(), dx32));
+  }
+  SetBf16Kernel(before);
+}
+
+// With no BF16 kernel (any CPU can be told so), BF16 planning products are refused naming the
+// setting and both instruction sets; training's BF16 products need AMX, and on an AVX512-BF16-only
+// kernel the refusal says BF16 still serves planning.
+TEST(Avx512Bf16, Bf16ProductsWithoutTheirKernelAreRefusedSayingWhy) {
+  const Bf16Kernel before = ActiveBf16Kernel();
+  SetBf16Kernel(Bf16Kernel::kNone);
+  try {
+    SetPlanningProducts(Products::kBf16);
+    ADD_FAILURE() << "plan.products = bf16 accepted without a BF16 kernel";
+  } catch (const Error& e) {
+    EXPECT_NE(e.message().find("plan.products"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("AVX512-BF16"), std::string::npos) << e.message();
+    EXPECT_NE(e.message().find("use \"fp32\""), std::string::npos) << e.message();
+  }
+  EXPECT_EQ(ActivePlanningProducts(), Products::kFp32);
+  if (Bf16KernelSupported(Bf16Kernel::kAvx512Bf16)) {
+    SetBf16Kernel(Bf16Kernel::kAvx512Bf16);
+    try {
+      SetTrainingProducts(Products::kBf16);
+      ADD_FAILURE() << "train.products = bf16 accepted on the AVX512-BF16 kernel";
+    } catch (const Error& e) {
+      EXPECT_NE(e.message().find("train.products"), std::string::npos) << e.message();
+      EXPECT_NE(e.message().find("runs plan.products"), std::string::npos) << e.message();
+    }
+    EXPECT_EQ(ActiveTrainingProducts(), Products::kFp32);
+  }
+  SetBf16Kernel(before);
+  EXPECT_STREQ(Bf16KernelName(Bf16Kernel::kAvx512Bf16), "avx512bf16");
+}
+
+}  // namespace
+}  // namespace rsd::nn
