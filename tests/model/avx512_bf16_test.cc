@@ -63,6 +63,84 @@ void ExpectWithinBf16Bound(const Case& c, bool integers) {
   EXPECT_LE(((out.to(at::kDouble) - exact).abs() - bound).max().item<double>(), 0.0) << name;
 }
 
+// The training step's product (B packed per call, k blocked by 256 pairs): every operand layout of
+// a layer's three products, k beyond one block and odd, rows past the 66-row chunk.
+struct TrainingCase {
+  int64_t m, k, n;
+  bool a_trans, b_trans, bias;
+};
+const TrainingCase kTrainingCases[] = {
+    {4224, 64, 192, false, true, true},    // a layer's forward: X·Wᵀ + b
+    {4224, 64, 64, false, false, false},   // its input gradient dY·W
+    {64, 4224, 64, true, false, false},    // its weight gradient dYᵀ·X
+    {37, 1031, 32, true, true, true},      {70, 513, 96, false, false, true},
+    {5, 3, 32, true, false, false},
+};
+
+void ExpectTrainingProductWithinBound(const TrainingCase& c, bool integers) {
+  torch::manual_seed(c.m * 7 + c.k * 3 + c.n);
+  const at::Tensor a = c.a_trans ? Draw(c.k, c.m, integers) : Draw(c.m, c.k, integers);
+  const at::Tensor b = c.b_trans ? Draw(c.n, c.k, integers) : Draw(c.k, c.n, integers);
+  const at::Tensor bias = Draw(1, c.n, integers).squeeze(0);
+  at::Tensor out = torch::full({c.m, c.n}, std::nanf(""));
+  Avx512Bf16Gemm(a.data_ptr<float>(), c.a_trans, a.size(1), b.data_ptr<float>(), c.b_trans, b.size(1), c.m, c.k,
+                 c.n, c.bias ? bias.data_ptr<float>() : nullptr, out.data_ptr<float>());
+  const at::Tensor a64 = (c.a_trans ? a.t() : a).to(at::kDouble), b64 = (c.b_trans ? b.t() : b).to(at::kDouble);
+  at::Tensor exact = a64.matmul(b64);
+  if (c.bias) exact = exact + bias.to(at::kDouble);
+  const std::string name = fmt::format("m {} k {} n {} a_trans {} b_trans {} bias {}", c.m, c.k, c.n, c.a_trans,
+                                       c.b_trans, c.bias);
+  ASSERT_FALSE(torch::isnan(out).any().item<bool>()) << name << ": an output was not written";
+  if (integers) {
+    EXPECT_TRUE(torch::equal(out.to(at::kDouble), exact)) << name;
+    return;
+  }
+  const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
+  EXPECT_LE(((out.to(at::kDouble) - exact).abs() - bound).max().item<double>(), 0.0) << name;
+}
+
+TEST(Avx512Bf16, TrainingProductsWithinBf16RoundingOfExact) {
+  SKIP_WITHOUT_AVX512_BF16();
+  for (const TrainingCase& c : kTrainingCases) ExpectTrainingProductWithinBound(c, /*integers=*/false);
+}
+
+TEST(Avx512Bf16, TrainingProductsExactOnValuesBf16Holds) {
+  SKIP_WITHOUT_AVX512_BF16();
+  for (const TrainingCase& c : kTrainingCases) ExpectTrainingProductWithinBound(c, /*integers=*/true);
+}
+
+// MatmulForTraining under SetTrainingProducts(kBf16) on every BF16 kernel this CPU runs: not FP32's
+// result (the switch takes effect) but within the BF16 bound of it, and FP32 restored bit for bit.
+TEST(Avx512Bf16, TrainingProductSwitchOnEveryBf16KernelThisCpuRuns) {
+  if (!MatmulForTrainingSupported(64)) GTEST_SKIP() << "no AVX-512 packed training product on this CPU";
+  const Bf16Kernel before = ActiveBf16Kernel();
+  torch::manual_seed(9);
+  const at::Tensor x = torch::randn({330, 64}), w = torch::randn({64, 64});
+  const auto product = [&] {
+    at::Tensor out = torch::empty({330, 64});
+    MatmulForTraining(x.data_ptr<float>(), false, 64, w.data_ptr<float>(), true, 64, 330, 64, 64, nullptr,
+                      out.data_ptr<float>());
+    return out;
+  };
+  const at::Tensor fp32 = product();
+  int kernels = 0;
+  for (const Bf16Kernel kernel : {Bf16Kernel::kAmx, Bf16Kernel::kAvx512Bf16}) {
+    if (!Bf16KernelSupported(kernel)) continue;
+    ++kernels;
+    SCOPED_TRACE(Bf16KernelName(kernel));
+    SetBf16Kernel(kernel);
+    SetTrainingProducts(Products::kBf16);
+    const at::Tensor bf16 = product();
+    SetTrainingProducts(Products::kFp32);
+    const double difference = (fp32 - bf16).abs().max().item<double>();
+    EXPECT_GT(difference, 0.0);
+    EXPECT_LE(difference, (x.abs().matmul(w.abs().t()) * std::ldexp(1.0, -7)).max().item<double>());
+    EXPECT_TRUE(torch::equal(product(), fp32));
+  }
+  SetBf16Kernel(before);
+  if (kernels == 0) GTEST_SKIP() << "this CPU has neither AMX-BF16 nor AVX512-BF16";
+}
+
 TEST(Avx512Bf16, ProductsWithinBf16RoundingOfExact) {
   SKIP_WITHOUT_AVX512_BF16();
   for (const Case& c : kCases) ExpectWithinBf16Bound(c, /*integers=*/false);
@@ -168,32 +246,25 @@ TEST(Avx512Bf16, PlanningProductsOnEveryBf16KernelThisCpuRuns) {
   SetBf16Kernel(before);
 }
 
-// With no BF16 kernel (any CPU can be told so), BF16 planning products are refused naming the
-// setting and both instruction sets; training's BF16 products need AMX, and on an AVX512-BF16-only
-// kernel the refusal says BF16 still serves planning.
+// With no BF16 kernel (any CPU can be told so), BF16 products are refused for planning and for
+// training, each naming its setting, both instruction sets and the way out.
 TEST(Avx512Bf16, Bf16ProductsWithoutTheirKernelAreRefusedSayingWhy) {
   const Bf16Kernel before = ActiveBf16Kernel();
   SetBf16Kernel(Bf16Kernel::kNone);
-  try {
-    SetPlanningProducts(Products::kBf16);
-    ADD_FAILURE() << "plan.products = bf16 accepted without a BF16 kernel";
-  } catch (const Error& e) {
-    EXPECT_NE(e.message().find("plan.products"), std::string::npos) << e.message();
-    EXPECT_NE(e.message().find("AVX512-BF16"), std::string::npos) << e.message();
-    EXPECT_NE(e.message().find("use \"fp32\""), std::string::npos) << e.message();
-  }
-  EXPECT_EQ(ActivePlanningProducts(), Products::kFp32);
-  if (Bf16KernelSupported(Bf16Kernel::kAvx512Bf16)) {
-    SetBf16Kernel(Bf16Kernel::kAvx512Bf16);
+  const auto expect_refused = [](const auto& set, const char* key) {
     try {
-      SetTrainingProducts(Products::kBf16);
-      ADD_FAILURE() << "train.products = bf16 accepted on the AVX512-BF16 kernel";
+      set();
+      ADD_FAILURE() << key << " = bf16 accepted without a BF16 kernel";
     } catch (const Error& e) {
-      EXPECT_NE(e.message().find("train.products"), std::string::npos) << e.message();
-      EXPECT_NE(e.message().find("runs plan.products"), std::string::npos) << e.message();
+      EXPECT_NE(e.message().find(key), std::string::npos) << e.message();
+      EXPECT_NE(e.message().find("AVX512-BF16"), std::string::npos) << e.message();
+      EXPECT_NE(e.message().find("use \"fp32\""), std::string::npos) << e.message();
     }
-    EXPECT_EQ(ActiveTrainingProducts(), Products::kFp32);
-  }
+  };
+  expect_refused([] { SetPlanningProducts(Products::kBf16); }, "plan.products");
+  expect_refused([] { SetTrainingProducts(Products::kBf16); }, "train.products");
+  EXPECT_EQ(ActivePlanningProducts(), Products::kFp32);
+  EXPECT_EQ(ActiveTrainingProducts(), Products::kFp32);
   SetBf16Kernel(before);
   EXPECT_STREQ(Bf16KernelName(Bf16Kernel::kAvx512Bf16), "avx512bf16");
 }

@@ -339,8 +339,8 @@ TEST(FastLinear, NarrowInputMatchesTorchLinearAndItsGradients) {
 // The training product split over two intra-op threads — by rows for a tall C, by 32-column
 // panels for a wide one (the weight gradient) — gives the one-thread bits, and both are the
 // exact product to float rounding (a task writing the wrong block or reading B's wrong columns
-// fails by order 1). The same for AMX-BF16 products where the CPU has them (bands of rows, B
-// rounded once on the calling thread), within BF16's rounding of the operands.
+// fails by order 1). The same for BF16 products where the CPU has them (AMX-BF16 or AVX512-BF16:
+// bands of rows, B rounded once on the calling thread), within BF16's rounding of the operands.
 TEST(FastLinear, TrainingProductSameBitsOnTwoThreads) {
   if (!MatmulForTrainingSupported(32)) GTEST_SKIP() << "no AVX-512 packed training product on this CPU";
   torch::manual_seed(9);
@@ -349,7 +349,7 @@ TEST(FastLinear, TrainingProductSameBitsOnTwoThreads) {
     bool a_trans, b_trans;
   };
   std::vector<Products> products = {Products::kFp32};
-  if (AmxBf16Available()) products.push_back(Products::kBf16);
+  if (ActiveBf16Kernel() != Bf16Kernel::kNone) products.push_back(Products::kBf16);
   for (const Products p : products) {
     SetTrainingProducts(p);
     for (const Shape& c : {Shape{3333, 70, 96, false, true}, Shape{96, 3333, 256, true, false},

@@ -43,7 +43,7 @@ namespace {
 struct BenchArgs {
   std::string what = "plan";
   std::string kernels = "fused";  // plan/eval: fused DiT path or the LibTorch modules
-  std::string products = "fp32";  // FP32 or BF16 products (training: AMX-BF16 only)
+  std::string products = "fp32";  // FP32 or BF16 products (nn/packed_linear.h)
   int threads = 1;
   int batch = 256;
   int obs_dim = 4;
@@ -205,6 +205,7 @@ nlohmann::json RunBench(const BenchArgs& a) {
                         {"frames", a.horizon + 1}, {"repeats", a.repeats},
                         {"blas_kernel", nn::BlasKernelName()}, {"cpu", core::CpuModel()},
                         {"cpu_features", core::CpuVectorFeatures()}};
+  if (a.products == "bf16") out["bf16_kernel"] = nn::Bf16KernelName(nn::ActiveBf16Kernel());
   if (a.what == "sgemm") {
     out["n"] = 1024;
     out["gflops"] = SgemmGflops(a.warmup, a.repeats);
@@ -287,7 +288,6 @@ nlohmann::json RunBench(const BenchArgs& a) {
     out["kernels"] = a.kernels;
     out["products"] = a.products;
     if (po.fused) out["packed_kernel"] = nn::PackedKernelName(nn::ActivePackedKernel());
-    if (a.products == "bf16") out["bf16_kernel"] = nn::Bf16KernelName(nn::ActiveBf16Kernel());
     model.SetPlanOptions(po);
     if (a.what == "plan") {
       const at::Tensor obs = torch::rand({a.plans, a.obs_dim});
@@ -328,7 +328,7 @@ void RegisterBenchCommand(CLI::App& app, CommandRegistry& commands) {
       ->default_val("fused");
   cmd->add_option("--products", a->products,
                   "fp32 (the default) or bf16: BF16 operands with FP32 sums for the fused planning path's "
-                  "products (AMX-BF16 tiles, else AVX512-BF16) or training's (AMX-BF16 only)")
+                  "products or training's (AMX-BF16 tiles, else AVX512-BF16)")
       ->default_val("fp32");
   cmd->add_option("--batch", a->batch, "training batch")->default_val(256);
   cmd->add_option("--obs-dim", a->obs_dim, "state width")->default_val(4);

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/parallel_bands.h"
 
 namespace rsd::nn {
 namespace {
@@ -50,27 +51,67 @@ void RoundRowsToPairs(const float* a, int64_t lda, int64_t rows, int64_t k, uint
   }
 }
 
+// permutex2var indices that interleave two vectors of 32 BF16 values into pairs: element i of the
+// first operand, or 32 + i of the second; pairs 0–15, then 16–31.
+alignas(64) constexpr int16_t kInterleaveLow[32] = {0, 32, 1, 33, 2, 34, 3, 35, 4, 36, 5, 37, 6, 38, 7, 39,
+                                                    8, 40, 9, 41, 10, 42, 11, 43, 12, 44, 13, 45, 14, 46, 15, 47};
+alignas(64) constexpr int16_t kInterleaveHigh[32] = {16, 48, 17, 49, 18, 50, 19, 51, 20, 52, 21, 53, 22, 54, 23, 55,
+                                                     24, 56, 25, 57, 26, 58, 27, 59, 28, 60, 29, 61, 30, 62, 31, 63};
+
+// Two rows of n floats → n BF16 pairs, out[j] = (lo[j] low half, hi[j] high half), rounded by the
+// same instruction as RoundRow; hi == nullptr gives zero high halves (an odd k's last pair). This
+// is one pair row of B's panels, or of the weight gradient's transposed A.
+__attribute__((target("avx512f,avx512bw,avx512bf16"))) void InterleaveRows(const float* lo, const float* hi, int64_t n,
+                                                                           uint32_t* out) {
+  const __m512i first = _mm512_load_si512(kInterleaveLow), second = _mm512_load_si512(kInterleaveHigh);
+  for (int64_t j = 0; j < n; j += 32) {
+    const int64_t left = std::min<int64_t>(32, n - j);
+    const auto m0 = static_cast<__mmask16>((1U << std::min<int64_t>(16, left)) - 1U);
+    const auto m1 = static_cast<__mmask16>(left > 16 ? (1U << (left - 16)) - 1U : 0U);
+    const auto round = [&](const float* row) __attribute__((target("avx512f,avx512bf16"))) {
+      return reinterpret_cast<__m512i>(
+          _mm512_cvtne2ps_pbh(_mm512_maskz_loadu_ps(m1, row + j + 16), _mm512_maskz_loadu_ps(m0, row + j)));
+    };
+    const __m512i low = round(lo);
+    const __m512i high = hi != nullptr ? round(hi) : _mm512_setzero_si512();
+    _mm512_mask_storeu_epi32(out + j, m0, _mm512_permutex2var_epi16(low, first, high));
+    _mm512_mask_storeu_epi32(out + j + 16, m1, _mm512_permutex2var_epi16(low, second, high));
+  }
+}
+
 #define RSD_FOR_ROWS(M) M(0) M(1) M(2) M(3) M(4) M(5) M(6) M(7) M(8) M(9) M(10)
 
-// C[R, 32] = A[R, pairs]·panel[pairs, 32] (+ bias[32]); each step adds two k terms.
-template <int R>
+// C[R, 32] = A[R, pairs]·panel[pairs, 32] (+ bias[32]), or C += … with load_c; each step adds two
+// k terms. A's pair (r, p) is a[r·lda + p], or a[p·lda + r] with kATransposed (the weight
+// gradient's dYᵀ, packed pair-major).
+template <int R, bool kATransposed = false>
 __attribute__((target("avx512f,avx512bf16"))) inline void Tile(const uint32_t* a, int64_t lda, const uint32_t* panel,
                                                               int64_t pairs, const float* bias, float* c,
-                                                              int64_t ldc) {
+                                                              int64_t ldc, bool load_c = false) {
   static_assert(R >= 1 && R <= kTileRows);
   const __m512 init0 = bias != nullptr ? _mm512_loadu_ps(bias) : _mm512_setzero_ps();
   const __m512 init1 = bias != nullptr ? _mm512_loadu_ps(bias + 16) : _mm512_setzero_ps();
 #define RSD_DECLARE(r) [[maybe_unused]] __m512 c##r##0 = init0, c##r##1 = init1;
   RSD_FOR_ROWS(RSD_DECLARE)
 #undef RSD_DECLARE
+  if (load_c) {
+#define RSD_LOAD(r)                                \
+  if constexpr (R > (r)) {                         \
+    c##r##0 = _mm512_loadu_ps(c + (r) * ldc);      \
+    c##r##1 = _mm512_loadu_ps(c + (r) * ldc + 16); \
+  }
+    RSD_FOR_ROWS(RSD_LOAD)
+#undef RSD_LOAD
+  }
   for (int64_t p = 0; p < pairs; ++p) {
     const auto b0 = reinterpret_cast<__m512bh>(_mm512_loadu_si512(panel + p * kPanel));
     const auto b1 = reinterpret_cast<__m512bh>(_mm512_loadu_si512(panel + p * kPanel + 16));
-#define RSD_ROW(r)                                                                                      \
-  if constexpr (R > (r)) {                                                                              \
-    const auto av = reinterpret_cast<__m512bh>(_mm512_set1_epi32(static_cast<int>(a[(r) * lda + p]))); \
-    c##r##0 = _mm512_dpbf16_ps(c##r##0, av, b0);                                                        \
-    c##r##1 = _mm512_dpbf16_ps(c##r##1, av, b1);                                                        \
+#define RSD_ROW(r)                                                                                  \
+  if constexpr (R > (r)) {                                                                          \
+    const uint32_t pair = kATransposed ? a[p * lda + (r)] : a[(r) * lda + p];                      \
+    const auto av = reinterpret_cast<__m512bh>(_mm512_set1_epi32(static_cast<int>(pair)));         \
+    c##r##0 = _mm512_dpbf16_ps(c##r##0, av, b0);                                                    \
+    c##r##1 = _mm512_dpbf16_ps(c##r##1, av, b1);                                                    \
   }
     RSD_FOR_ROWS(RSD_ROW)
 #undef RSD_ROW
@@ -87,12 +128,13 @@ __attribute__((target("avx512f,avx512bf16"))) inline void Tile(const uint32_t* a
 #undef RSD_FOR_ROWS
 
 // The last rows of a chunk (fewer than a tile): the row count must be a constant, so dispatch.
-template <int... I>
+template <bool kATransposed, int... I>
 __attribute__((target("avx512f,avx512bf16"))) void RemainderTile(int rows, std::integer_sequence<int, I...> /*unused*/,
                                                                  const uint32_t* a, int64_t lda,
                                                                  const uint32_t* panel, int64_t pairs,
-                                                                 const float* bias, float* c, int64_t ldc) {
-  ((rows == I + 1 ? Tile<I + 1>(a, lda, panel, pairs, bias, c, ldc) : void()), ...);
+                                                                 const float* bias, float* c, int64_t ldc,
+                                                                 bool load_c = false) {
+  ((rows == I + 1 ? Tile<I + 1, kATransposed>(a, lda, panel, pairs, bias, c, ldc, load_c) : void()), ...);
 }
 
 // C[rows, n] = A·B (+ bias) with A already in pairs [rows][pairs].
@@ -106,8 +148,8 @@ __attribute__((target("avx512f,avx512bf16"))) void GemmPairs(const uint32_t* a, 
     for (; r + kTileRows <= rows; r += kTileRows) {
       Tile<kTileRows>(a + r * pairs, pairs, panel, pairs, bq, c + r * n + q * kPanel, n);
     }
-    RemainderTile(static_cast<int>(rows - r), std::make_integer_sequence<int, kTileRows - 1>{}, a + r * pairs,
-                  pairs, panel, pairs, bq, c + r * n + q * kPanel, n);
+    RemainderTile<false>(static_cast<int>(rows - r), std::make_integer_sequence<int, kTileRows - 1>{},
+                         a + r * pairs, pairs, panel, pairs, bq, c + r * n + q * kPanel, n);
   }
 }
 
@@ -126,17 +168,25 @@ void Avx512Bf16PackB(const float* b, bool b_trans, int64_t ldb, int64_t k, int64
   const int64_t pairs = Pairs(k);
   packed.k = k;
   packed.n = n;
-  packed.pairs.assign(static_cast<size_t>(pairs * n), 0U);
-  // Row p of op(B), rounded by the same instruction as A's rows, then interleaved with row p + 1.
-  std::vector<float> row(static_cast<size_t>(n));
-  std::vector<uint16_t> rounded(static_cast<size_t>(n));
-  for (int64_t p = 0; p < k; ++p) {
-    for (int64_t j = 0; j < n; ++j) row[j] = b_trans ? b[j * ldb + p] : b[p * ldb + j];
-    RoundRow(row.data(), n, rounded.data());
-    const int shift = p % 2 == 0 ? 0 : 16;
-    for (int64_t j = 0; j < n; ++j) {
-      const int64_t q = j / kPanel, col = j % kPanel;
-      packed.pairs[(q * pairs + p / 2) * kPanel + col] |= static_cast<uint32_t>(rounded[j]) << shift;
+  packed.pairs.resize(static_cast<size_t>(pairs * n));
+  // Rows 2q and 2q + 1 of op(B): B's own rows, or gathered from the stored [n, k] array's columns.
+  thread_local std::vector<float> gathered;
+  if (b_trans) gathered.resize(static_cast<size_t>(2 * n));
+  for (int64_t q = 0; q < pairs; ++q) {
+    const bool has_high = 2 * q + 1 < k;
+    const float* lo = gathered.data();
+    if (b_trans) {
+      for (int64_t j = 0; j < n; ++j) {
+        gathered[j] = b[j * ldb + 2 * q];
+        if (has_high) gathered[n + j] = b[j * ldb + 2 * q + 1];
+      }
+    } else {
+      lo = b + 2 * q * ldb;
+    }
+    const float* hi = !has_high ? nullptr : b_trans ? gathered.data() + n : lo + ldb;
+    for (int64_t panel = 0; panel < n / kPanel; ++panel) {
+      InterleaveRows(lo + panel * kPanel, hi != nullptr ? hi + panel * kPanel : nullptr, kPanel,
+                     packed.pairs.data() + (panel * pairs + q) * kPanel);
     }
   }
 }
@@ -153,6 +203,75 @@ void Avx512Bf16GemmPacked(const float* a, int64_t lda, int64_t m, const Bf16Pair
     RoundRowsToPairs(a + r0 * lda, lda, rows, b.k, a_pairs.data());
     GemmPairs(a_pairs.data(), rows, b, bias, c + r0 * b.n);
   }
+}
+
+namespace {
+
+// The training product's k blocks: 256 pairs of a 32-column panel (32 KB) stay in L1 while every
+// row tile of the chunk passes over them; C is reloaded once per block.
+constexpr int64_t kBlockPairs = 256;
+
+// C[m, n] (row stride n) = op(A)·B (+ bias) for one band of C's rows, A rounded here: into
+// [m][pairs] from rows, or with a_trans (op(A) = the stored [k, m] array's transpose) into
+// [pairs][m] from two stored rows at a time — contiguous reads either way.
+__attribute__((target("avx512f,avx512bf16"))) void BlockedGemm(const float* a, bool a_trans, int64_t lda, int64_t m,
+                                                              const Bf16PairPanels& b, const float* bias,
+                                                              float* c) {
+  const int64_t k = b.k, n = b.n, pairs = Pairs(k);
+  thread_local std::vector<uint32_t> a_pairs;
+  a_pairs.resize(static_cast<size_t>(m * pairs));
+  if (a_trans) {
+    for (int64_t q = 0; q < pairs; ++q) {
+      InterleaveRows(a + 2 * q * lda, 2 * q + 1 < k ? a + (2 * q + 1) * lda : nullptr, m, a_pairs.data() + q * m);
+    }
+  } else {
+    RoundRowsToPairs(a, lda, m, k, a_pairs.data());
+  }
+  const int64_t a_stride = a_trans ? m : pairs;
+  for (int64_t kb = 0; kb < pairs; kb += kBlockPairs) {
+    const int64_t kc = std::min(kBlockPairs, pairs - kb);
+    const bool load_c = kb > 0;
+    for (int64_t r0 = 0; r0 < m; r0 += kChunkRows) {
+      const int64_t r1 = std::min(m, r0 + kChunkRows);
+      for (int64_t q = 0; q < n / kPanel; ++q) {
+        const uint32_t* panel = b.pairs.data() + (q * pairs + kb) * kPanel;
+        const float* bq = bias != nullptr && !load_c ? bias + q * kPanel : nullptr;
+        const auto at = [&](int64_t r) { return a_trans ? a_pairs.data() + kb * m + r : a_pairs.data() + r * pairs + kb; };
+        int64_t r = r0;
+        for (; r + kTileRows <= r1; r += kTileRows) {
+          if (a_trans) {
+            Tile<kTileRows, true>(at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
+          } else {
+            Tile<kTileRows, false>(at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
+          }
+        }
+        const auto rest = std::make_integer_sequence<int, kTileRows - 1>{};
+        if (a_trans) {
+          RemainderTile<true>(static_cast<int>(r1 - r), rest, at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel,
+                              n, load_c);
+        } else {
+          RemainderTile<false>(static_cast<int>(r1 - r), rest, at(r), a_stride, panel, kc, bq,
+                               c + r * n + q * kPanel, n, load_c);
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void Avx512Bf16Gemm(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb, int64_t m,
+                    int64_t k, int64_t n, const float* bias, float* c) {
+  RSD_CHECK(Avx512Bf16Available(), "BF16 products need a CPU with AVX512-BF16; use FP32 products");
+  RSD_CHECK(m > 0 && k > 0 && Avx512Bf16Supports(n), "Avx512Bf16Gemm: bad product {}×{}×{}", m, k, n);
+  thread_local Bf16PairPanels b_packed;
+  Avx512Bf16PackB(b, b_trans, ldb, k, n, b_packed);
+  // B is rounded once, here; bands of C's rows then run on the intra-op threads, each reading this
+  // thread's packed B through `shared` (inside the lambda `b_packed` would name the worker's own).
+  const Bf16PairPanels& shared = b_packed;
+  ForBands(m, ProductFlops(m, k, n), [&](int64_t first, int64_t count) {
+    BlockedGemm(a_trans ? a + first : a + first * lda, a_trans, lda, count, shared, bias, c + first * n);
+  });
 }
 
 }  // namespace rsd::nn

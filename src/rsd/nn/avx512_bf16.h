@@ -1,5 +1,6 @@
 // Matrix products in BF16 with FP32 accumulation on AVX512-BF16 (`vdpbf16ps`), for the fused
-// planning path's products on CPUs that have the instruction but no AMX tiles (AMD Zen 4 / Zen 5).
+// planning path's products and the training step's, on CPUs that have the instruction but no AMX
+// tiles (AMD Zen 4 / Zen 5).
 //
 // Why: one `vdpbf16ps` multiplies 16 pairs of BF16 values and adds both products to 16 FP32 sums —
 // 64 FLOPs where an FP32 FMA does 32. Where it issues at the FMA's rate that is twice the FP32
@@ -12,6 +13,9 @@
 // of uint32 (low half B[2p, j], high half B[2p + 1, j]; an odd k's last pair has a zero high half),
 // and each call rounds A's rows the same way, so a tile of 11 rows × 32 columns adds two k terms
 // per instruction. n must be a multiple of 32 (Avx512Bf16Supports); m and k are any sizes ≥ 1.
+//
+// The training step's products (weights that change every step) use Avx512Bf16Gemm: B packed per
+// call, A rounded per band of rows, k blocked so a panel block stays in L1.
 //
 // Numerics: as nn/amx_bf16.h — each operand rounded to BF16 (round to nearest even), products
 // summed in FP32: |C − C_exact| ≤ 2⁻⁷·Σ_k |a_ik|·|b_kj| plus FP32 summation rounding
@@ -47,5 +51,12 @@ void Avx512Bf16PackB(const float* b, bool b_trans, int64_t ldb, int64_t k, int64
 // Requires Avx512Bf16Available(). Rows are independent: a band of them gives the same bits.
 void Avx512Bf16GemmPacked(const float* a, int64_t lda, int64_t m, const Bf16PairPanels& b, const float* bias,
                           float* c);
+
+// C[m, n] (row stride n) = op(A)[m, k]·op(B)[k, n] (+ bias[n]), FP32 row-major in and out with
+// the operands rounded to BF16: op(A) is A ([m, k], stride lda) or with a_trans the transpose of
+// the stored [k, m] array; likewise B. n a multiple of 32, m and k any ≥ 1. Bands of C's rows run
+// on the intra-op threads with the same bits as one thread. Requires Avx512Bf16Available().
+void Avx512Bf16Gemm(const float* a, bool a_trans, int64_t lda, const float* b, bool b_trans, int64_t ldb, int64_t m,
+                    int64_t k, int64_t n, const float* bias, float* c);
 
 }  // namespace rsd::nn

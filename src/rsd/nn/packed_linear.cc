@@ -404,11 +404,9 @@ const char* Bf16KernelName(Bf16Kernel kernel) {
 }
 
 void SetTrainingProducts(Products products) {
-  RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() == Bf16Kernel::kAmx,
-            "train.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later) and an OS that "
-            "grants its tile state; this machine has {}: use \"fp32\"",
-            Avx512Bf16Available() ? "AVX512-BF16 only, which runs plan.products = \"bf16\" but not training's"
-                                  : "none");
+  RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() != Bf16Kernel::kNone,
+            "train.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later, the OS granting "
+            "its tile state) or AVX512-BF16 (e.g. AMD Zen 4 and later); this machine has neither: use \"fp32\"");
   g_training_products.store(static_cast<int>(products));
 }
 Products ActiveTrainingProducts() { return static_cast<Products>(g_training_products.load()); }
@@ -435,7 +433,11 @@ void MatmulForTraining(const float* a, bool a_trans, int64_t lda, const float* b
                        int64_t m, int64_t k, int64_t n, const float* bias, float* c) {
   RSD_CHECK(MatmulForTrainingSupported(n), "the packed training product needs AVX-512 and n % 32 == 0 (n = {})", n);
   if (ActiveTrainingProducts() == Products::kBf16) {
-    AmxBf16Gemm(a, a_trans, lda, b, b_trans, ldb, m, k, n, bias, c);
+    if (ActiveBf16Kernel() == Bf16Kernel::kAmx) {
+      AmxBf16Gemm(a, a_trans, lda, b, b_trans, ldb, m, k, n, bias, c);
+    } else {
+      Avx512Bf16Gemm(a, a_trans, lda, b, b_trans, ldb, m, k, n, bias, c);
+    }
     return;
   }
   // Bands of C on the intra-op threads (ForBands): of rows when C is taller than wide, else of

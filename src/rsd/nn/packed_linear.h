@@ -49,9 +49,10 @@ const char* PackedKernelName(PackedKernel kernel);  // "avx512", "avx2", "blas"
 bool MatmulForTrainingSupported(int64_t n);
 
 // The precision of MatmulForTraining's products, process-wide: FP32 (the default), or BF16 operands
-// with FP32 sums on AMX tiles (nn/amx_bf16.h) where the CPU has AMX-BF16, for all three products
-// of a layer (forward, input gradient, weight gradient). Setting kBf16 on a CPU without it throws
-// rsd::Error saying so. Runs report the setting (`train.products`).
+// with FP32 sums on ActiveBf16Kernel() (AMX tiles, nn/amx_bf16.h, else AVX512-BF16,
+// nn/avx512_bf16.h), for all three products of a layer (forward, input gradient, weight
+// gradient). Setting kBf16 on a CPU with neither throws rsd::Error saying so. Runs report the
+// setting (`train.products`).
 enum class Products { kFp32, kBf16 };
 void SetTrainingProducts(Products products);
 Products ActiveTrainingProducts();
@@ -74,7 +75,7 @@ Products ActivePlanningProducts();
 // later, where the OS grants the tile state), else AVX512-BF16 (`vdpbf16ps`, e.g. AMD Zen 4 / 5),
 // else none. AMX comes first: its tile does 16,384 FLOPs per instruction, and on the Xeons that
 // have both, `vdpbf16ps` issues on one port and only matches FP32 (docs/results/speed_cpu.md).
-// Training's BF16 products run on AMX only. SetBf16Kernel picks one for tests and benches, as does
+// Both precisions' switches use it. SetBf16Kernel picks one for tests and benches, as does
 // RSD_BF16_KERNEL=amx|avx512bf16 for a process (both throw rsd::Error when this CPU cannot run it);
 // otherwise the best this CPU runs.
 enum class Bf16Kernel { kNone, kAmx, kAvx512Bf16 };

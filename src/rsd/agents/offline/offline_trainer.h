@@ -32,7 +32,8 @@ struct OfflineTrainOptions {
   uint64_t seed = 0;
   int threads = 0;  // intra-op threads; 0: every core this process may use (nn::ResolveThreads)
   // The precision of the networks' products (nn/packed_linear.h): "fp32", or "bf16" for BF16
-  // operands with FP32 sums on AMX tiles, refused on a CPU without AMX-BF16 (a CPU-speed variant).
+  // operands with FP32 sums (AMX-BF16 tiles, else AVX512-BF16), refused on a CPU with neither (a
+  // CPU-speed variant).
   std::string products = "fp32";
 };
 

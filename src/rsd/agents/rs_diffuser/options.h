@@ -71,8 +71,8 @@ struct TrainOptions {
   // ComputeLossesAndGradients): the step's work balanced over two cores, the same bits at any
   // thread count. 1: the whole batch in one pass, the arithmetic of runs before session 26.
   int row_groups = 2;
-  // Precision of the training products (nn/packed_linear.h): "fp32", or "bf16" (AMX-BF16 CPUs only:
-  // BF16 operands, FP32 sums, for the DiT layers' products). A speed option: it changes results by
+  // Precision of the training products (nn/packed_linear.h): "fp32", or "bf16" (CPUs with AMX-BF16
+  // or AVX512-BF16: BF16 operands, FP32 sums, for the DiT layers' products). A speed option: it changes results by
   // rounding (docs/results/speed_cpu.md, "The training step: fused operations and AMX-BF16").
   std::string products = "fp32";
   // Beyond the paper: train the critic on returns whose risky-step penalties are redrawn each time

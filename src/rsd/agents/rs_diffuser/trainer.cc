@@ -228,8 +228,10 @@ TrainSummary TrainRsDiffuser(const data::OfflineDataset& dataset, const RsDiffus
   const bool writer = rank == 0;  // the rank that writes the log and the checkpoints
   const int64_t local_rows = RowsPerRank(to.batch, group);
   nn::ConfigureRuntime(nn::ResolveThreads(to.threads));
-  nn::SetTrainingProducts(nn::ParseProducts(to.products));  // throws on a CPU without AMX-BF16
-  if (to.products != "fp32") spdlog::info("training products: {} (AMX tiles)", to.products);
+  nn::SetTrainingProducts(nn::ParseProducts(to.products));  // throws on a CPU without BF16 products
+  if (to.products != "fp32") {
+    spdlog::info("training products: {} ({})", to.products, nn::Bf16KernelName(nn::ActiveBf16Kernel()));
+  }
   const std::vector<double> rtg = data::DiscountedReturnsToGo(dataset, options.model.gamma);
   std::optional<data::PenaltyResampler> resampler;
   if (to.resample_penalties) {
