@@ -1,11 +1,6 @@
-// The AMX-BF16 products (nn/amx_bf16.h) and the training-product switch (nn/packed_linear.h).
-//
-// The bound: each operand is rounded to BF16 (relative error ≤ 2⁻⁹ each, round to nearest), so a
-// product term is off by at most ≈ 2⁻⁸ of |a|·|b| and the sum by 2⁻⁸·Σ|a||b| plus FP32 summation
-// rounding; the test allows 2⁻⁷·Σ|a||b| (twice that) and requires exact results on inputs BF16
-// holds exactly — small integers, whose FP32 sums are exact too — so a wrong pairing of k, a
-// transposed operand or a missed padding tile fails by order 1. Skipped (saying so) on CPUs
-// without AMX-BF16.
+// The AMX-BF16 products (nn/amx_bf16.h) and the training-product switch (nn/packed_linear.h),
+// within BF16's rounding of the exact products and exact on small integers (bf16_bound.h).
+// Skipped (saying so) on CPUs without AMX-BF16.
 #include <ATen/Parallel.h>
 #include <torch/torch.h>
 
@@ -13,6 +8,7 @@
 #include "rsd/nn/amx_bf16.h"
 #include "rsd/nn/dit.h"
 #include "rsd/nn/packed_linear.h"
+#include "bf16_bound.h"
 #include "test_util.h"
 
 namespace rsd::nn {
@@ -32,28 +28,15 @@ struct Case {
 
 void ExpectWithinBf16Bound(const Case& c, bool integers) {
   torch::manual_seed(c.m * 131 + c.k * 17 + c.n);
-  const auto draw = [&](int64_t rows, int64_t cols) {
-    return integers ? torch::randint(-8, 9, {rows, cols}).to(at::kFloat) : torch::randn({rows, cols});
-  };
-  const at::Tensor a = c.a_trans ? draw(c.k, c.m) : draw(c.m, c.k);
-  const at::Tensor b = c.b_trans ? draw(c.n, c.k) : draw(c.k, c.n);
-  const at::Tensor bias = draw(1, c.n).squeeze(0);
+  const at::Tensor a = c.a_trans ? DrawOperand(c.k, c.m, integers) : DrawOperand(c.m, c.k, integers);
+  const at::Tensor b = c.b_trans ? DrawOperand(c.n, c.k, integers) : DrawOperand(c.k, c.n, integers);
+  const at::Tensor bias = DrawOperand(1, c.n, integers).squeeze(0);
   at::Tensor out = torch::full({c.m, c.n}, std::nanf(""));
   AmxBf16Gemm(a.data_ptr<float>(), c.a_trans, a.size(1), b.data_ptr<float>(), c.b_trans, b.size(1), c.m, c.k, c.n,
               c.bias ? bias.data_ptr<float>() : nullptr, out.data_ptr<float>());
-  const at::Tensor a64 = Op(a, c.a_trans).to(at::kDouble), b64 = Op(b, c.b_trans).to(at::kDouble);
-  at::Tensor exact = a64.matmul(b64);
-  if (c.bias) exact = exact + bias.to(at::kDouble);
-  const std::string name = fmt::format("m {} k {} n {} a_trans {} b_trans {} bias {}", c.m, c.k, c.n, c.a_trans,
-                                       c.b_trans, c.bias);
-  ASSERT_FALSE(torch::isnan(out).any().item<bool>()) << name << ": an output was not written";
-  if (integers) {
-    EXPECT_TRUE(torch::equal(out.to(at::kDouble), exact)) << name;
-    return;
-  }
-  const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
-  const at::Tensor excess = (out.to(at::kDouble) - exact).abs() - bound;
-  EXPECT_LE(excess.max().item<double>(), 0.0) << name;
+  ExpectBf16Product(out, Op(a, c.a_trans), Op(b, c.b_trans), c.bias ? bias : at::Tensor(), integers,
+                    fmt::format("m {} k {} n {} a_trans {} b_trans {} bias {}", c.m, c.k, c.n, c.a_trans, c.b_trans,
+                                c.bias));
 }
 
 // Shapes of the training step (n a multiple of 32) and odd ones (every size padded).

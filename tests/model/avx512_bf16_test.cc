@@ -1,11 +1,9 @@
 // The AVX512-BF16 products (nn/avx512_bf16.h) and the planning path's choice of BF16 kernel
 // (nn/packed_linear.h: AMX-BF16, else AVX512-BF16).
 //
-// The bound, as for the AMX kernel: each operand is rounded to BF16 (relative error ≤ 2⁻⁹ each),
-// so the sum is off by at most ≈ 2⁻⁸·Σ|a||b| plus FP32 summation rounding; the test allows
-// 2⁻⁷·Σ|a||b| and requires exact results on small integers (BF16 holds them, and their FP32 sums
-// are exact), so a swapped pair (B[2p] and B[2p + 1] exchanged), a wrong panel offset, an odd k's
-// padding or a dropped remainder tile fails by order 1. The kernel tests skip (saying so) on CPUs
+// Every product within BF16's rounding of the exact one and exact on small integers (bf16_bound.h),
+// so a swapped pair (B[2p] and B[2p + 1] exchanged), a wrong panel offset, an odd k's padding or
+// a dropped remainder tile fails by order 1. The kernel tests skip (saying so) on CPUs
 // without AVX512-BF16; the refusal tests run everywhere.
 #include <torch/torch.h>
 
@@ -15,6 +13,7 @@
 #include "rsd/nn/avx512_bf16.h"
 #include "rsd/nn/dit.h"
 #include "rsd/nn/packed_linear.h"
+#include "bf16_bound.h"
 #include "test_util.h"
 
 namespace rsd::nn {
@@ -36,31 +35,18 @@ const Case kCases[] = {
     {1, 1, 32, true, false},     {67, 17, 32, false, false},
 };
 
-at::Tensor Draw(int64_t rows, int64_t cols, bool integers) {
-  return integers ? torch::randint(-8, 9, {rows, cols}).to(at::kFloat) : torch::randn({rows, cols});
-}
-
 void ExpectWithinBf16Bound(const Case& c, bool integers) {
   torch::manual_seed(c.m * 131 + c.k * 17 + c.n);
-  const at::Tensor a = Draw(c.m, c.k, integers);
-  const at::Tensor b = c.b_trans ? Draw(c.n, c.k, integers) : Draw(c.k, c.n, integers);
-  const at::Tensor bias = Draw(1, c.n, integers).squeeze(0);
+  const at::Tensor a = DrawOperand(c.m, c.k, integers);
+  const at::Tensor b = c.b_trans ? DrawOperand(c.n, c.k, integers) : DrawOperand(c.k, c.n, integers);
+  const at::Tensor bias = DrawOperand(1, c.n, integers).squeeze(0);
   Bf16PairPanels packed;
   Avx512Bf16PackB(b.data_ptr<float>(), c.b_trans, b.size(1), c.k, c.n, packed);
   at::Tensor out = torch::full({c.m, c.n}, std::nanf(""));
   Avx512Bf16GemmPacked(a.data_ptr<float>(), c.k, c.m, packed, c.bias ? bias.data_ptr<float>() : nullptr,
                        out.data_ptr<float>());
-  const at::Tensor a64 = a.to(at::kDouble), b64 = (c.b_trans ? b.t() : b).to(at::kDouble);
-  at::Tensor exact = a64.matmul(b64);
-  if (c.bias) exact = exact + bias.to(at::kDouble);
-  const std::string name = fmt::format("m {} k {} n {} b_trans {} bias {}", c.m, c.k, c.n, c.b_trans, c.bias);
-  ASSERT_FALSE(torch::isnan(out).any().item<bool>()) << name << ": an output was not written";
-  if (integers) {
-    EXPECT_TRUE(torch::equal(out.to(at::kDouble), exact)) << name;
-    return;
-  }
-  const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
-  EXPECT_LE(((out.to(at::kDouble) - exact).abs() - bound).max().item<double>(), 0.0) << name;
+  ExpectBf16Product(out, a, c.b_trans ? b.t() : b, c.bias ? bias : at::Tensor(), integers,
+                    fmt::format("m {} k {} n {} b_trans {} bias {}", c.m, c.k, c.n, c.b_trans, c.bias));
 }
 
 // The training step's product (B packed per call, k blocked by 256 pairs): every operand layout of
@@ -79,24 +65,15 @@ const TrainingCase kTrainingCases[] = {
 
 void ExpectTrainingProductWithinBound(const TrainingCase& c, bool integers) {
   torch::manual_seed(c.m * 7 + c.k * 3 + c.n);
-  const at::Tensor a = c.a_trans ? Draw(c.k, c.m, integers) : Draw(c.m, c.k, integers);
-  const at::Tensor b = c.b_trans ? Draw(c.n, c.k, integers) : Draw(c.k, c.n, integers);
-  const at::Tensor bias = Draw(1, c.n, integers).squeeze(0);
+  const at::Tensor a = c.a_trans ? DrawOperand(c.k, c.m, integers) : DrawOperand(c.m, c.k, integers);
+  const at::Tensor b = c.b_trans ? DrawOperand(c.n, c.k, integers) : DrawOperand(c.k, c.n, integers);
+  const at::Tensor bias = DrawOperand(1, c.n, integers).squeeze(0);
   at::Tensor out = torch::full({c.m, c.n}, std::nanf(""));
   Avx512Bf16Gemm(a.data_ptr<float>(), c.a_trans, a.size(1), b.data_ptr<float>(), c.b_trans, b.size(1), c.m, c.k,
                  c.n, c.bias ? bias.data_ptr<float>() : nullptr, out.data_ptr<float>());
-  const at::Tensor a64 = (c.a_trans ? a.t() : a).to(at::kDouble), b64 = (c.b_trans ? b.t() : b).to(at::kDouble);
-  at::Tensor exact = a64.matmul(b64);
-  if (c.bias) exact = exact + bias.to(at::kDouble);
-  const std::string name = fmt::format("m {} k {} n {} a_trans {} b_trans {} bias {}", c.m, c.k, c.n, c.a_trans,
-                                       c.b_trans, c.bias);
-  ASSERT_FALSE(torch::isnan(out).any().item<bool>()) << name << ": an output was not written";
-  if (integers) {
-    EXPECT_TRUE(torch::equal(out.to(at::kDouble), exact)) << name;
-    return;
-  }
-  const at::Tensor bound = a64.abs().matmul(b64.abs()) * std::ldexp(1.0, -7) + 1e-6;
-  EXPECT_LE(((out.to(at::kDouble) - exact).abs() - bound).max().item<double>(), 0.0) << name;
+  ExpectBf16Product(out, c.a_trans ? a.t() : a, c.b_trans ? b.t() : b, c.bias ? bias : at::Tensor(), integers,
+                    fmt::format("m {} k {} n {} a_trans {} b_trans {} bias {}", c.m, c.k, c.n, c.a_trans, c.b_trans,
+                                c.bias));
 }
 
 TEST(Avx512Bf16, TrainingProductsWithinBf16RoundingOfExact) {

@@ -1,4 +1,4 @@
-"""Session 35: the speed table of measure_speed_bf16.sh / measure_train_bf16.sh JSON lines: ms per
+"""Session 35: the speed table of measure_speed_bf16.sh's JSON lines (WHAT=plan and WHAT=train): ms per
 guided decision (plan_ms) or training step (train_step_ms) for each side, and the faster peer's
 time over rsd's within each round (side by side), as ranges over the rounds, per OpenBLAS kernel
 set, workload and thread count.

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "rsd/core/error.h"
+#include "rsd/nn/avx512_tile.h"
 #include "rsd/nn/parallel_bands.h"
 
 namespace rsd::nn {
@@ -79,8 +80,6 @@ __attribute__((target("avx512f,avx512bw,avx512bf16"))) void InterleaveRows(const
   }
 }
 
-#define RSD_FOR_ROWS(M) M(0) M(1) M(2) M(3) M(4) M(5) M(6) M(7) M(8) M(9) M(10)
-
 // C[R, 32] = A[R, pairs]·panel[pairs, 32] (+ bias[32]), or C += … with load_c; each step adds two
 // k terms. A's pair (r, p) is a[r·lda + p], or a[p·lda + r] with kATransposed (the weight
 // gradient's dYᵀ, packed pair-major).
@@ -89,20 +88,7 @@ __attribute__((target("avx512f,avx512bf16"))) inline void Tile(const uint32_t* a
                                                               int64_t pairs, const float* bias, float* c,
                                                               int64_t ldc, bool load_c = false) {
   static_assert(R >= 1 && R <= kTileRows);
-  const __m512 init0 = bias != nullptr ? _mm512_loadu_ps(bias) : _mm512_setzero_ps();
-  const __m512 init1 = bias != nullptr ? _mm512_loadu_ps(bias + 16) : _mm512_setzero_ps();
-#define RSD_DECLARE(r) [[maybe_unused]] __m512 c##r##0 = init0, c##r##1 = init1;
-  RSD_FOR_ROWS(RSD_DECLARE)
-#undef RSD_DECLARE
-  if (load_c) {
-#define RSD_LOAD(r)                                \
-  if constexpr (R > (r)) {                         \
-    c##r##0 = _mm512_loadu_ps(c + (r) * ldc);      \
-    c##r##1 = _mm512_loadu_ps(c + (r) * ldc + 16); \
-  }
-    RSD_FOR_ROWS(RSD_LOAD)
-#undef RSD_LOAD
-  }
+  RSD_AVX512_TILE_BEGIN
   for (int64_t p = 0; p < pairs; ++p) {
     const auto b0 = reinterpret_cast<__m512bh>(_mm512_loadu_si512(panel + p * kPanel));
     const auto b1 = reinterpret_cast<__m512bh>(_mm512_loadu_si512(panel + p * kPanel + 16));
@@ -113,19 +99,11 @@ __attribute__((target("avx512f,avx512bf16"))) inline void Tile(const uint32_t* a
     c##r##0 = _mm512_dpbf16_ps(c##r##0, av, b0);                                                    \
     c##r##1 = _mm512_dpbf16_ps(c##r##1, av, b1);                                                    \
   }
-    RSD_FOR_ROWS(RSD_ROW)
+    RSD_AVX512_TILE_ROWS(RSD_ROW)
 #undef RSD_ROW
   }
-#define RSD_STORE(r)                               \
-  if constexpr (R > (r)) {                         \
-    _mm512_storeu_ps(c + (r) * ldc, c##r##0);      \
-    _mm512_storeu_ps(c + (r) * ldc + 16, c##r##1); \
-  }
-  RSD_FOR_ROWS(RSD_STORE)
-#undef RSD_STORE
+  RSD_AVX512_TILE_END
 }
-
-#undef RSD_FOR_ROWS
 
 // The last rows of a chunk (fewer than a tile): the row count must be a constant, so dispatch.
 template <bool kATransposed, int... I>

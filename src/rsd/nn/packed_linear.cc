@@ -12,6 +12,7 @@
 
 #include "rsd/core/error.h"
 #include "rsd/nn/amx_bf16.h"
+#include "rsd/nn/avx512_tile.h"
 #include "rsd/nn/parallel_bands.h"
 
 namespace rsd::nn {
@@ -28,7 +29,8 @@ constexpr int kAvx2TileRows = 6;
 constexpr int64_t kAvx512Panel = 32;
 constexpr int kAvx512TileRows = 11;
 
-#define RSD_FOR_ROWS(M) M(0) M(1) M(2) M(3) M(4) M(5) M(6) M(7) M(8) M(9) M(10)
+// The AVX2 tile's rows (the AVX-512 tiles' accumulators: nn/avx512_tile.h).
+#define RSD_FOR_ROWS(M) M(0) M(1) M(2) M(3) M(4) M(5)
 
 // C[R, 16] = A[R, k]·panel[k, 16] (+ bias[16]).
 template <int R>
@@ -69,20 +71,7 @@ __attribute__((target("avx512f"))) inline void TileAvx512(const float* a, int64_
                                                            int64_t k, const float* bias, float* c, int64_t ldc,
                                                            bool load_c = false) {
   static_assert(R >= 1 && R <= kAvx512TileRows);
-  const __m512 init0 = bias != nullptr ? _mm512_loadu_ps(bias) : _mm512_setzero_ps();
-  const __m512 init1 = bias != nullptr ? _mm512_loadu_ps(bias + 16) : _mm512_setzero_ps();
-#define RSD_DECLARE(r) [[maybe_unused]] __m512 c##r##0 = init0, c##r##1 = init1;
-  RSD_FOR_ROWS(RSD_DECLARE)
-#undef RSD_DECLARE
-  if (load_c) {
-#define RSD_LOAD(r)                                   \
-  if constexpr (R > (r)) {                            \
-    c##r##0 = _mm512_loadu_ps(c + (r) * ldc);         \
-    c##r##1 = _mm512_loadu_ps(c + (r) * ldc + 16);    \
-  }
-    RSD_FOR_ROWS(RSD_LOAD)
-#undef RSD_LOAD
-  }
+  RSD_AVX512_TILE_BEGIN
   for (int64_t p = 0; p < k; ++p) {
     const __m512 b0 = _mm512_loadu_ps(panel + p * kAvx512Panel);
     const __m512 b1 = _mm512_loadu_ps(panel + p * kAvx512Panel + 16);
@@ -92,16 +81,10 @@ __attribute__((target("avx512f"))) inline void TileAvx512(const float* a, int64_
     c##r##0 = _mm512_fmadd_ps(av, b0, c##r##0);                                         \
     c##r##1 = _mm512_fmadd_ps(av, b1, c##r##1);                                         \
   }
-    RSD_FOR_ROWS(RSD_ROW)
+    RSD_AVX512_TILE_ROWS(RSD_ROW)
 #undef RSD_ROW
   }
-#define RSD_STORE(r)                               \
-  if constexpr (R > (r)) {                         \
-    _mm512_storeu_ps(c + (r) * ldc, c##r##0);      \
-    _mm512_storeu_ps(c + (r) * ldc + 16, c##r##1); \
-  }
-  RSD_FOR_ROWS(RSD_STORE)
-#undef RSD_STORE
+  RSD_AVX512_TILE_END
 }
 
 #undef RSD_FOR_ROWS
