@@ -5,7 +5,8 @@ the critic's CVaR_0.1 and mean of those plans from their 32 predicted quantiles 
 units) between plan i under this risk and plan i under `mean` — the same sampling noise, so only
 guidance differs. Writes each folder's figures to OUT/dial_summary.json as well (the plan CSVs are
 2.8 MB each; the JSONs are what docs/results/session35/dial_plans/ keeps).
-Usage: dial_plans.py OUT [OUT ...]"""
+Usage: dial_plans.py [--extra RISK,...] OUT [OUT ...] (extra risks as dial_plans.sh names its
+files: wang_-0.75, cvar_0.25)"""
 import csv
 import json
 import math
@@ -39,7 +40,11 @@ def distance(a, b):
 
 print("| seed folder | risk | plans entering the disk | critic CVaR_0.1 of the plans | critic mean | distance to the `mean` plans |")
 print("|---|---|---|---|---|---|")
-for out in sys.argv[1:]:
+args = sys.argv[1:]
+if args[:1] == ["--extra"]:
+    RISKS += args[1].split(",")
+    args = args[2:]
+for out in args:
     plans = {r: read(f"{out}/{r}.csv") for r in RISKS}
     summary = {}
     for r in RISKS:
