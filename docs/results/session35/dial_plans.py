@@ -38,22 +38,28 @@ def distance(a, b):
     return statistics.mean(math.hypot(x1 - x2, y1 - y2) for (x1, y1), (x2, y2) in zip(a, b))
 
 
-print("| seed folder | risk | plans entering the disk | critic CVaR_0.1 of the plans | critic mean | distance to the `mean` plans |")
-print("|---|---|---|---|---|---|")
-args = sys.argv[1:]
-if args[:1] == ["--extra"]:
-    RISKS += args[1].split(",")
-    args = args[2:]
-for out in args:
-    plans = {r: read(f"{out}/{r}.csv") for r in RISKS}
-    summary = {}
-    for r in RISKS:
-        ps = plans[r]
-        share = sum(enters_disk(p["xy"]) for p in ps) / len(ps)
-        c = statistics.mean(cvar(p["q"]) for p in ps)
-        m = statistics.mean(statistics.mean(p["q"]) for p in ps)
-        d = statistics.mean(distance(p["xy"], q["xy"]) for p, q in zip(ps, plans["mean"]))
-        print(f"| {out} | `{r}` | {share:.0%} | {c:.1f} | {m:.1f} | {d:.3f} |")
-        summary[r] = {"plans": len(ps), "enter_disk": share, "critic_cvar_0.1": c, "critic_mean": m,
-                      "distance_to_mean_plans": d}
-    json.dump(summary, open(f"{out}/dial_summary.json", "w"), indent=1)
+def main():
+    global RISKS
+    print("| seed folder | risk | plans entering the disk | critic CVaR_0.1 of the plans | critic mean | distance to the `mean` plans |")
+    print("|---|---|---|---|---|---|")
+    args = sys.argv[1:]
+    if args[:1] == ["--extra"]:
+        RISKS += args[1].split(",")
+        args = args[2:]
+    for out in args:
+        plans = {r: read(f"{out}/{r}.csv") for r in RISKS}
+        summary = {}
+        for r in RISKS:
+            ps = plans[r]
+            share = sum(enters_disk(p["xy"]) for p in ps) / len(ps)
+            c = statistics.mean(cvar(p["q"]) for p in ps)
+            m = statistics.mean(statistics.mean(p["q"]) for p in ps)
+            d = statistics.mean(distance(p["xy"], q["xy"]) for p, q in zip(ps, plans["mean"]))
+            print(f"| {out} | `{r}` | {share:.0%} | {c:.1f} | {m:.1f} | {d:.3f} |")
+            summary[r] = {"plans": len(ps), "enter_disk": share, "critic_cvar_0.1": c, "critic_mean": m,
+                          "distance_to_mean_plans": d}
+        json.dump(summary, open(f"{out}/dial_summary.json", "w"), indent=1)
+
+
+if __name__ == "__main__":
+    main()
