@@ -21,23 +21,30 @@ constexpr int64_t kChunkRows = 66;
 
 int64_t Pairs(int64_t k) { return (k + 1) / 2; }
 
-// n floats → n BF16 values (round to nearest even, vcvtne2ps2bf16), 32 at a time, the tail masked
-// so that every element is rounded by the same instruction whatever its position.
+// Lane masks for the `left` (≤ 32) elements of a step: the first 16 and the next 16 floats.
+struct StepMasks {
+  __mmask16 low, high;
+};
+inline StepMasks MasksFor(int64_t left) {
+  return {static_cast<__mmask16>((1U << std::min<int64_t>(16, left)) - 1U),
+          static_cast<__mmask16>(left > 16 ? (1U << (left - 16)) - 1U : 0U)};
+}
+
+// Up to 32 floats at src → 32 BF16 values in order (round to nearest even, vcvtne2ps2bf16), the
+// lanes the masks leave out zero. Every element, full step or tail, is rounded by this one
+// instruction, so its value never depends on its position.
+__attribute__((target("avx512f,avx512bf16"))) inline __m512i Round32(const float* src, StepMasks m) {
+  return reinterpret_cast<__m512i>(
+      _mm512_cvtne2ps_pbh(_mm512_maskz_loadu_ps(m.high, src + 16), _mm512_maskz_loadu_ps(m.low, src)));
+}
+
+// n floats → n BF16 values.
 __attribute__((target("avx512f,avx512bw,avx512bf16"))) void RoundRow(const float* src, int64_t n, uint16_t* dst) {
-  int64_t j = 0;
-  for (; j + 32 <= n; j += 32) {
-    const __m512bh v = _mm512_cvtne2ps_pbh(_mm512_loadu_ps(src + j + 16), _mm512_loadu_ps(src + j));
-    _mm512_storeu_si512(dst + j, reinterpret_cast<__m512i>(v));
+  for (int64_t j = 0; j < n; j += 32) {
+    const int64_t left = std::min<int64_t>(32, n - j);
+    const auto lanes = static_cast<__mmask32>((1ULL << left) - 1ULL);
+    _mm512_mask_storeu_epi16(dst + j, lanes, Round32(src + j, MasksFor(left)));
   }
-  if (j == n) return;
-  const int64_t left = n - j;
-  const auto low = static_cast<__mmask16>((1U << std::min<int64_t>(16, left)) - 1U);
-  const auto high = static_cast<__mmask16>(left > 16 ? (1U << (left - 16)) - 1U : 0U);
-  const __m512 lo = _mm512_maskz_loadu_ps(low, src + j);
-  const __m512 hi = _mm512_maskz_loadu_ps(high, src + j + 16);
-  const __m512bh v = _mm512_cvtne2ps_pbh(hi, lo);
-  const auto lanes = static_cast<__mmask32>((1ULL << left) - 1ULL);
-  _mm512_mask_storeu_epi16(dst + j, lanes, reinterpret_cast<__m512i>(v));
 }
 
 // A[rows, k] (stride lda) → BF16 pairs [rows][⌈k/2⌉]: a row's BF16 values in order *are* its
@@ -66,17 +73,11 @@ __attribute__((target("avx512f,avx512bw,avx512bf16"))) void InterleaveRows(const
                                                                            uint32_t* out) {
   const __m512i first = _mm512_load_si512(kInterleaveLow), second = _mm512_load_si512(kInterleaveHigh);
   for (int64_t j = 0; j < n; j += 32) {
-    const int64_t left = std::min<int64_t>(32, n - j);
-    const auto m0 = static_cast<__mmask16>((1U << std::min<int64_t>(16, left)) - 1U);
-    const auto m1 = static_cast<__mmask16>(left > 16 ? (1U << (left - 16)) - 1U : 0U);
-    const auto round = [&](const float* row) __attribute__((target("avx512f,avx512bf16"))) {
-      return reinterpret_cast<__m512i>(
-          _mm512_cvtne2ps_pbh(_mm512_maskz_loadu_ps(m1, row + j + 16), _mm512_maskz_loadu_ps(m0, row + j)));
-    };
-    const __m512i low = round(lo);
-    const __m512i high = hi != nullptr ? round(hi) : _mm512_setzero_si512();
-    _mm512_mask_storeu_epi32(out + j, m0, _mm512_permutex2var_epi16(low, first, high));
-    _mm512_mask_storeu_epi32(out + j + 16, m1, _mm512_permutex2var_epi16(low, second, high));
+    const StepMasks m = MasksFor(std::min<int64_t>(32, n - j));
+    const __m512i low = Round32(lo + j, m);
+    const __m512i high = hi != nullptr ? Round32(hi + j, m) : _mm512_setzero_si512();
+    _mm512_mask_storeu_epi32(out + j, m.low, _mm512_permutex2var_epi16(low, first, high));
+    _mm512_mask_storeu_epi32(out + j + 16, m.high, _mm512_permutex2var_epi16(low, second, high));
   }
 }
 
@@ -115,19 +116,35 @@ __attribute__((target("avx512f,avx512bf16"))) void RemainderTile(int rows, std::
   ((rows == I + 1 ? Tile<I + 1, kATransposed>(a, lda, panel, pairs, bias, c, ldc, load_c) : void()), ...);
 }
 
-// C[rows, n] = A·B (+ bias) with A already in pairs [rows][pairs].
-__attribute__((target("avx512f,avx512bf16"))) void GemmPairs(const uint32_t* a, int64_t rows,
-                                                            const Bf16PairPanels& b, const float* bias, float* c) {
-  const int64_t pairs = Pairs(b.k), n = b.n;
-  for (int64_t q = 0; q < n / kPanel; ++q) {
-    const uint32_t* panel = b.pairs.data() + q * pairs * kPanel;
-    const float* bq = bias != nullptr ? bias + q * kPanel : nullptr;
-    int64_t r = 0;
-    for (; r + kTileRows <= rows; r += kTileRows) {
-      Tile<kTileRows>(a + r * pairs, pairs, panel, pairs, bq, c + r * n + q * kPanel, n);
+// k blocks: 256 pairs of a 32-column panel (32 KB) stay in L1 while every row tile of the chunk
+// passes over them; C is stored and reloaded between blocks, which leaves its sums' bits alone.
+constexpr int64_t kBlockPairs = 256;
+
+// C[m, n] (row stride n) = A·B (+ bias), A already rounded into pairs: [m][pairs] (pair (r, p) at
+// a[r·pairs + p]), or with kATransposed [pairs][m] (at a[p·m + r]).
+template <bool kATransposed>
+__attribute__((target("avx512f,avx512bf16"))) void MultiplyPairs(const uint32_t* a, int64_t m,
+                                                                const Bf16PairPanels& b, const float* bias,
+                                                                float* c) {
+  const int64_t n = b.n, pairs = Pairs(b.k);
+  const int64_t a_stride = kATransposed ? m : pairs;
+  for (int64_t kb = 0; kb < pairs; kb += kBlockPairs) {
+    const int64_t kc = std::min(kBlockPairs, pairs - kb);
+    const bool load_c = kb > 0;
+    for (int64_t r0 = 0; r0 < m; r0 += kChunkRows) {
+      const int64_t r1 = std::min(m, r0 + kChunkRows);
+      for (int64_t q = 0; q < n / kPanel; ++q) {
+        const uint32_t* panel = b.pairs.data() + (q * pairs + kb) * kPanel;
+        const float* bq = bias != nullptr && !load_c ? bias + q * kPanel : nullptr;
+        const auto at = [&](int64_t r) { return kATransposed ? a + kb * m + r : a + r * pairs + kb; };
+        int64_t r = r0;
+        for (; r + kTileRows <= r1; r += kTileRows) {
+          Tile<kTileRows, kATransposed>(at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
+        }
+        RemainderTile<kATransposed>(static_cast<int>(r1 - r), std::make_integer_sequence<int, kTileRows - 1>{},
+                                    at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
+      }
     }
-    RemainderTile<false>(static_cast<int>(rows - r), std::make_integer_sequence<int, kTileRows - 1>{},
-                         a + r * pairs, pairs, panel, pairs, bq, c + r * n + q * kPanel, n);
   }
 }
 
@@ -179,60 +196,28 @@ void Avx512Bf16GemmPacked(const float* a, int64_t lda, int64_t m, const Bf16Pair
   for (int64_t r0 = 0; r0 < m; r0 += kChunkRows) {
     const int64_t rows = std::min(kChunkRows, m - r0);
     RoundRowsToPairs(a + r0 * lda, lda, rows, b.k, a_pairs.data());
-    GemmPairs(a_pairs.data(), rows, b, bias, c + r0 * b.n);
+    MultiplyPairs<false>(a_pairs.data(), rows, b, bias, c + r0 * b.n);
   }
 }
 
 namespace {
 
-// The training product's k blocks: 256 pairs of a 32-column panel (32 KB) stay in L1 while every
-// row tile of the chunk passes over them; C is reloaded once per block.
-constexpr int64_t kBlockPairs = 256;
-
-// C[m, n] (row stride n) = op(A)·B (+ bias) for one band of C's rows, A rounded here: into
-// [m][pairs] from rows, or with a_trans (op(A) = the stored [k, m] array's transpose) into
-// [pairs][m] from two stored rows at a time — contiguous reads either way.
-__attribute__((target("avx512f,avx512bf16"))) void BlockedGemm(const float* a, bool a_trans, int64_t lda, int64_t m,
-                                                              const Bf16PairPanels& b, const float* bias,
-                                                              float* c) {
-  const int64_t k = b.k, n = b.n, pairs = Pairs(k);
+// One band of C's rows of the training product, A rounded here: into [m][pairs] from its rows, or
+// with a_trans (op(A) = the stored [k, m] array's transpose) into [pairs][m] from two stored rows
+// at a time — contiguous reads either way.
+void RoundAndMultiply(const float* a, bool a_trans, int64_t lda, int64_t m, const Bf16PairPanels& b,
+                      const float* bias, float* c) {
+  const int64_t k = b.k, pairs = Pairs(k);
   thread_local std::vector<uint32_t> a_pairs;
   a_pairs.resize(static_cast<size_t>(m * pairs));
   if (a_trans) {
     for (int64_t q = 0; q < pairs; ++q) {
       InterleaveRows(a + 2 * q * lda, 2 * q + 1 < k ? a + (2 * q + 1) * lda : nullptr, m, a_pairs.data() + q * m);
     }
+    MultiplyPairs<true>(a_pairs.data(), m, b, bias, c);
   } else {
     RoundRowsToPairs(a, lda, m, k, a_pairs.data());
-  }
-  const int64_t a_stride = a_trans ? m : pairs;
-  for (int64_t kb = 0; kb < pairs; kb += kBlockPairs) {
-    const int64_t kc = std::min(kBlockPairs, pairs - kb);
-    const bool load_c = kb > 0;
-    for (int64_t r0 = 0; r0 < m; r0 += kChunkRows) {
-      const int64_t r1 = std::min(m, r0 + kChunkRows);
-      for (int64_t q = 0; q < n / kPanel; ++q) {
-        const uint32_t* panel = b.pairs.data() + (q * pairs + kb) * kPanel;
-        const float* bq = bias != nullptr && !load_c ? bias + q * kPanel : nullptr;
-        const auto at = [&](int64_t r) { return a_trans ? a_pairs.data() + kb * m + r : a_pairs.data() + r * pairs + kb; };
-        int64_t r = r0;
-        for (; r + kTileRows <= r1; r += kTileRows) {
-          if (a_trans) {
-            Tile<kTileRows, true>(at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
-          } else {
-            Tile<kTileRows, false>(at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel, n, load_c);
-          }
-        }
-        const auto rest = std::make_integer_sequence<int, kTileRows - 1>{};
-        if (a_trans) {
-          RemainderTile<true>(static_cast<int>(r1 - r), rest, at(r), a_stride, panel, kc, bq, c + r * n + q * kPanel,
-                              n, load_c);
-        } else {
-          RemainderTile<false>(static_cast<int>(r1 - r), rest, at(r), a_stride, panel, kc, bq,
-                               c + r * n + q * kPanel, n, load_c);
-        }
-      }
-    }
+    MultiplyPairs<false>(a_pairs.data(), m, b, bias, c);
   }
 }
 
@@ -248,7 +233,7 @@ void Avx512Bf16Gemm(const float* a, bool a_trans, int64_t lda, const float* b, b
   // thread's packed B through `shared` (inside the lambda `b_packed` would name the worker's own).
   const Bf16PairPanels& shared = b_packed;
   ForBands(m, ProductFlops(m, k, n), [&](int64_t first, int64_t count) {
-    BlockedGemm(a_trans ? a + first : a + first * lda, a_trans, lda, count, shared, bias, c + first * n);
+    RoundAndMultiply(a_trans ? a + first : a + first * lda, a_trans, lda, count, shared, bias, c + first * n);
   });
 }
 

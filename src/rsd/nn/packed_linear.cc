@@ -203,15 +203,20 @@ PackedKernel InitialKernel() {
   RSD_FAIL("RSD_KERNELS='{}' is unknown; use avx512, avx2 or blas (or unset it)", name);
 }
 
-PackedKernel LoadKernel() {
-  int k = g_kernel.load();
+// The kernel stored in `slot`, resolved by `initial()` on the first call (a racing first call
+// keeps whichever value was stored first).
+template <typename Kernel, typename Initial>
+Kernel ResolveOnce(std::atomic<int>& slot, const Initial& initial) {
+  int k = slot.load();
   if (k == kUnset) {
-    k = static_cast<int>(InitialKernel());
+    k = static_cast<int>(initial());
     int expected = kUnset;
-    if (!g_kernel.compare_exchange_strong(expected, k)) k = expected;
+    if (!slot.compare_exchange_strong(expected, k)) k = expected;
   }
-  return static_cast<PackedKernel>(k);
+  return static_cast<Kernel>(k);
 }
+
+PackedKernel LoadKernel() { return ResolveOnce<PackedKernel>(g_kernel, InitialKernel); }
 
 int64_t PanelWidth(PackedKernel kernel) {
   return kernel == PackedKernel::kAvx512 ? kAvx512Panel : kernel == PackedKernel::kAvx2 ? kAvx2Panel : 0;
@@ -266,12 +271,12 @@ void PackedLinear::Refresh(Packing& packing, bool transpose, int64_t panel) {
   packing.panel = panel;
 }
 
-void PackedLinear::MultiplyBf16(Bf16Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
+void PackedLinear::MultiplyBf16(Bf16Packing& packing, Bf16Kernel kernel, bool transpose, const float* a,
+                                int64_t rows, float* c) {
   const at::Tensor& w = layer_.weight;
   const int64_t out = layer_.out, in = layer_.in;
   // B = Wᵀ [in, out] for the forward (read transposed from W's [out, in]), W [out, in] for dX.
   const int64_t k = transpose ? in : out, n = transpose ? out : in;
-  const Bf16Kernel kernel = ActiveBf16Kernel();
   if (packing.version != w._version() || packing.storage != w.data_ptr() || packing.kernel != kernel) {
     if (kernel == Bf16Kernel::kAmx) {
       AmxPackB(w.data_ptr<float>(), transpose, in, k, n, packing.amx);
@@ -295,10 +300,12 @@ void PackedLinear::MultiplyBf16(Bf16Packing& packing, bool transpose, const floa
 void PackedLinear::Multiply(Packing& packing, bool transpose, const float* a, int64_t rows, float* c) {
   const int64_t n = transpose ? layer_.out : layer_.in;
   // BF16: AMX takes any width; vdpbf16ps's 32-column panels leave a narrower layer on FP32.
-  if (ActivePlanningProducts() == Products::kBf16 && rows > 0 &&
-      (ActiveBf16Kernel() == Bf16Kernel::kAmx || Avx512Bf16Supports(n))) {
-    MultiplyBf16(transpose ? bf16_forward_ : bf16_backward_, transpose, a, rows, c);
-    return;
+  if (ActivePlanningProducts() == Products::kBf16 && rows > 0) {
+    const Bf16Kernel bf16 = ActiveBf16Kernel();
+    if (bf16 == Bf16Kernel::kAmx || Avx512Bf16Supports(n)) {
+      MultiplyBf16(transpose ? bf16_forward_ : bf16_backward_, bf16, transpose, a, rows, c);
+      return;
+    }
   }
   PackedKernel kernel = LoadKernel();
   // AVX-512 panels are 32 wide; a width that is only a multiple of 16 takes the AVX2 kernel.
@@ -353,15 +360,7 @@ Bf16Kernel DetectBf16Kernel() {
 std::atomic<int> g_bf16_kernel{kUnset};
 }  // namespace
 
-Bf16Kernel ActiveBf16Kernel() {
-  int k = g_bf16_kernel.load();
-  if (k == kUnset) {
-    k = static_cast<int>(DetectBf16Kernel());
-    int expected = kUnset;
-    if (!g_bf16_kernel.compare_exchange_strong(expected, k)) k = expected;
-  }
-  return static_cast<Bf16Kernel>(k);
-}
+Bf16Kernel ActiveBf16Kernel() { return ResolveOnce<Bf16Kernel>(g_bf16_kernel, DetectBf16Kernel); }
 
 bool Bf16KernelSupported(Bf16Kernel kernel) {
   switch (kernel) {
@@ -386,19 +385,19 @@ const char* Bf16KernelName(Bf16Kernel kernel) {
   return "?";
 }
 
-void SetTrainingProducts(Products products) {
+namespace {
+// Stores `products` into a process-wide switch; BF16 needs a BF16 kernel (`key` names the setting).
+void StoreProducts(std::atomic<int>& target, Products products, const char* key) {
   RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() != Bf16Kernel::kNone,
-            "train.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later, the OS granting "
-            "its tile state) or AVX512-BF16 (e.g. AMD Zen 4 and later); this machine has neither: use \"fp32\"");
-  g_training_products.store(static_cast<int>(products));
+            "{} = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later, the OS granting its tile "
+            "state) or AVX512-BF16 (e.g. AMD Zen 4 and later); this machine has neither: use \"fp32\"", key);
+  target.store(static_cast<int>(products));
 }
+}  // namespace
+
+void SetTrainingProducts(Products products) { StoreProducts(g_training_products, products, "train.products"); }
 Products ActiveTrainingProducts() { return static_cast<Products>(g_training_products.load()); }
-void SetPlanningProducts(Products products) {
-  RSD_CHECK(products != Products::kBf16 || ActiveBf16Kernel() != Bf16Kernel::kNone,
-            "plan.products = \"bf16\" needs a CPU with AMX-BF16 (Intel Sapphire Rapids or later, the OS granting "
-            "its tile state) or AVX512-BF16 (e.g. AMD Zen 4 and later); this machine has neither: use \"fp32\"");
-  g_planning_products.store(static_cast<int>(products));
-}
+void SetPlanningProducts(Products products) { StoreProducts(g_planning_products, products, "plan.products"); }
 Products ActivePlanningProducts() { return static_cast<Products>(g_planning_products.load()); }
 
 const char* ProductsName(Products products) {

@@ -119,7 +119,7 @@ class PackedLinear {
     const void* storage = nullptr;
     Bf16Kernel kernel = Bf16Kernel::kNone;
   };
-  void MultiplyBf16(Bf16Packing& packing, bool transpose, const float* a, int64_t rows, float* c);
+  void MultiplyBf16(Bf16Packing& packing, Bf16Kernel kernel, bool transpose, const float* a, int64_t rows, float* c);
 
   LinearRef layer_;
   Packing forward_, backward_;
