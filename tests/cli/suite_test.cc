@@ -16,6 +16,11 @@
 //   - a selection (--methods, --seeds) runs only its cells into the whole suite's folder;
 //   - the critic's calibration, asked for after cells finished, is added to them without changing
 //     their evaluations, and reaches the report and an earlier export;
+//   - a models_from row trains nothing: it waits for the named row's models, evaluates them under
+//     its own eval_args into its own cell (the same eval_args give the named row's figures to the
+//     digit), its cost column names the shared models, and it is refused where those models will
+//     not exist (not selected, or a row that trains none); guidance scales pass it by when it sets
+//     its own --scale;
 //   - guidance scales, asked for after cells finished, evaluate each finished RS-Diffuser cell at
 //     every scale (w = 0 unguided) into eval/scale_<w>/ without changing its table evaluation, and
 //     the report's guidance-scale table is the mean over those files beside the preset's scale.
@@ -86,6 +91,49 @@ TEST(SuiteSpec, MistakesAreErrorsThatNameTheKey) {
             std::string::npos);
   EXPECT_NE(ErrorOf("[tasks.p\n").find("not valid TOML"), std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kMinimal) + "[protocol]\ncurve = [1.5]\n").find("fraction"), std::string::npos);
+}
+
+// A models_from row takes the named row's preset, training settings and budgets; mistakes name it.
+TEST(SuiteSpec, ModelsFromRowsShareTheNamedRowsTrainingAndMistakesNameIt) {
+  const std::string base = R"(
+[tasks.pointmass]
+env = "risky-pointmass"
+steps = 10
+[methods.rs-diffuser]
+config = "c.toml"
+train_set = ["model.critic_time_power=3"]
+steps = { pointmass = 20 }
+)";
+  const suite::SuiteSpec spec = suite::ParseSuite(base + R"(
+[methods.rms]
+algo = "rs-diffuser"
+models_from = "rs-diffuser"
+eval_args = ["--guide-norm", "rms", "--scale", "0.1"]
+)", "t");
+  const std::vector<suite::SuiteCell> cells = suite::SuiteCells(spec);
+  ASSERT_EQ(cells.size(), 2U);
+  EXPECT_EQ(cells[0].models_cell_id, "");
+  EXPECT_EQ(cells[1].id, "pointmass-buffer/rms/s0");
+  EXPECT_EQ(cells[1].models_cell_id, "pointmass-buffer/rs-diffuser/s0");
+  EXPECT_EQ(cells[1].config, "c.toml");
+  EXPECT_EQ(cells[1].steps, 20);
+  EXPECT_EQ(spec.methods[1].train_set, spec.methods[0].train_set);
+  EXPECT_NE(ErrorOf(base + "[methods.rms]\nalgo = \"rs-diffuser\"\nmodels_from = \"rs-difuser\"\n")
+                .find("must name a row that trains its own models: one of rs-diffuser"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "[methods.rms]\nalgo = \"rs-diffuser\"\nmodels_from = \"rs-diffuser\"\n"
+                           "[methods.rms2]\nalgo = \"rs-diffuser\"\nmodels_from = \"rms\"\n")
+                .find("must name a row that trains its own models"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "[methods.rms]\nalgo = \"rs-diffuser\"\nmodels_from = \"rs-diffuser\"\nconfig = \"c.toml\"\n")
+                .find("takes that row's config, train_set and steps"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "[methods.cql]\nmodels_from = \"rs-diffuser\"\n").find("set algo = \"rs-diffuser\""),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(base + "[methods.rms]\nalgo = \"rs-diffuser\"\nmodels_from = \"rs-diffuser\"\n"
+                           "eval_args = [\"--out\", \"x\"]\n")
+                .find("protocol sets it"),
+            std::string::npos);
 }
 
 TEST(SuiteSpec, CellsAreMethodsByDatasetsBySeedsInFileOrder) {
@@ -639,6 +687,74 @@ TEST(SuiteRun, GuidanceScalesEvaluateFinishedCellsAtEachScaleAndReachTheReport) 
   EXPECT_NE(paired.find("| RS-Diffuser | 10 (preset) | 1 | "), std::string::npos) << paired;
   EXPECT_NE(paired.find("| RS-Diffuser | 3 | 1 | "), std::string::npos) << paired;
   EXPECT_NE(paired.find("| RS-Diffuser | 0 (no guidance) | 2 | "), std::string::npos) << paired;
+}
+
+// Rows that evaluate RS-Diffuser's trained models under other inference settings train nothing.
+TEST(SuiteRun, ModelsFromRowsEvaluateTheNamedRowsModelsAndTrainNothing) {
+  testing::TempDir dir;
+  ASSERT_EQ(testing::CollectTinyPointMass(dir / "pm.h5", dir / "c.log"), 0) << core::ReadFile(dir / "c.log");
+  std::string toml = TwoStepSuite(dir / "pm.h5") + TinyRsDiffuserMethod() + R"(
+[methods.again]
+algo = "rs-diffuser"
+models_from = "rs-diffuser"
+eval_args = ["--steps", "2", "--candidates", "1"]
+extra = true
+[methods.rms]
+algo = "rs-diffuser"
+label = "RS-Diffuser, rms guidance step"
+models_from = "rs-diffuser"
+eval_args = ["--steps", "2", "--candidates", "1", "--guide-norm", "rms", "--scale", "0.1"]
+extra = true
+)";
+  const size_t protocol = toml.find("[protocol]\n") + std::string("[protocol]\n").size();
+  toml.insert(protocol, "guidance_scales = [0]\n");
+  core::WriteFileAtomic(dir / "shared.toml", toml);
+  const fs::path out = dir / "out";
+  const std::string run = "suite run " + (dir / "shared.toml").string() + " --out " + out.string();
+  // Not selected and not trained: refused before anything starts.
+  EXPECT_NE(RunRsd(run + " --methods rms", dir / "r0.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "r0.log").find("select that row too (--methods rs-diffuser,rms)"), std::string::npos)
+      << core::ReadFile(dir / "r0.log");
+  EXPECT_FALSE(fs::exists(out / "cells"));
+
+  ASSERT_EQ(RunRsd(run + " --jobs 2", dir / "r1.log"), 0) << core::ReadFile(dir / "r1.log");
+  const std::string r1 = core::ReadFile(dir / "r1.log");
+  EXPECT_NE(r1.find("shared: pointmass-buffer/rms/s1 evaluates the models of pointmass-buffer/rs-diffuser/s1"),
+            std::string::npos) << r1;
+  EXPECT_NE(r1.find("6 of 6 cells done"), std::string::npos) << r1;
+  const fs::path cells = out / "cells/pointmass-buffer";
+  for (const char* seed : {"s0", "s1"}) {
+    SCOPED_TRACE(seed);
+    EXPECT_FALSE(fs::exists(cells / "rms" / seed / fmt::format("seed_{}", seed[1]))) << "a shared row trains nothing";
+    EXPECT_EQ(ReadJson(cells / "rms" / seed / "train.json").at("models_from").get<std::string>(),
+              std::string("pointmass-buffer/rs-diffuser/") + seed);
+    EXPECT_EQ(ReadJson(cells / "rms" / seed / "cell.json").at("models_from").get<std::string>(),
+              std::string("pointmass-buffer/rs-diffuser/") + seed);
+    const nlohmann::json own = ReadJson(cells / "rs-diffuser" / seed / "eval/cvar_0.1.json");
+    const nlohmann::json rms = ReadJson(cells / "rms" / seed / "eval/cvar_0.1.json");
+    EXPECT_EQ(own.at("guide_norm").get<std::string>(), "none");
+    EXPECT_EQ(rms.at("guide_norm").get<std::string>(), "rms");
+    EXPECT_EQ(rms.at("scale").get<double>(), 0.1);
+    EXPECT_EQ(rms.at("checkpoint_steps"), own.at("checkpoint_steps"));
+    // The same models under the same settings: the named row's figures to the digit.
+    nlohmann::json a = own.at("per_seed").at(0);
+    nlohmann::json b = ReadJson(cells / "again" / seed / "eval/cvar_0.1.json").at("per_seed").at(0);
+    a.erase("seconds");
+    b.erase("seconds");
+    EXPECT_EQ(a, b);
+    // The protocol's scale line is the named row's step; a row with its own --scale is not on it.
+    EXPECT_TRUE(fs::exists(cells / "again" / seed / "eval/scale_0/none.json"));
+    EXPECT_FALSE(fs::exists(cells / "rms" / seed / "eval/scale_0"));
+  }
+  const std::string md = core::ReadFile(out / "tables.md");
+  EXPECT_NE(md.find("| models of RS-Diffuser |"), std::string::npos) << md;
+  EXPECT_NE(md.find("RS-Diffuser, rms guidance step"), std::string::npos) << md;
+
+  // The named row's cells without weights (as exported): the shared row is refused, saying why.
+  fs::remove_all(cells / "rms");
+  fs::remove_all(cells / "rs-diffuser/s0/seed_0");
+  EXPECT_NE(RunRsd(run + " --methods rms", dir / "r2.log"), 0);
+  EXPECT_NE(core::ReadFile(dir / "r2.log").find("keeps no weights"), std::string::npos) << core::ReadFile(dir / "r2.log");
 }
 
 }  // namespace

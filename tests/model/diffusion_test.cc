@@ -177,6 +177,57 @@ TEST(Sampler, CleanEstimateGuideIsCarriedBackThroughTheDenoisersJacobian) {
   RSD_EXPECT_ERROR(SamplePlans(s, linear, state, 5, options, &guide, gen), "vector-Jacobian product");
 }
 
+// A guide that returns a fixed gradient whatever x it is shown.
+class FixedGuide : public Guide {
+ public:
+  explicit FixedGuide(at::Tensor g) : g_(std::move(g)) {}
+  at::Tensor Gradient(const at::Tensor&, const at::Tensor&) override { return g_.clone(); }
+
+ private:
+  at::Tensor g_;
+};
+
+// With ε̂ = 0 one deterministic DDIM step to t = 0 returns x/α + w·σ²·g̃/α, g̃ the step's gradient,
+// so the guided plan minus the unguided one (same noise) is w·σ²/α·g̃. guide_norm = "none" keeps g
+// (the paper's step, as steep as the measure); "rms" divides each plan's g by its RMS over frames
+// 1…H: two plans whose gradients differ 100-fold in size then move by the same amount, each in its
+// own gradient's direction, and the counts still report the raw gradients' mean RMS.
+TEST(Sampler, RmsGuideNormGivesEveryPlanTheSameStepInItsGradientsDirection) {
+  const NoiseSchedule s(ScheduleOptions{});
+  const Denoiser zero = [](const at::Tensor& x, const at::Tensor&) { return torch::zeros_like(x); };
+  const at::Tensor state = torch::randn({2, 3});
+  at::Tensor g = torch::randn({2, 5, 3});
+  g.select(1, 0).zero_();
+  g[1].mul_(100.0);
+  const auto rms = [](const at::Tensor& plan) {  // over frames 1…4
+    return plan.narrow(0, 1, 4).square().mean().sqrt().item<double>();
+  };
+  SamplerOptions options;
+  options.steps = 1;
+  const double t = s.SamplingTimes(1)[0], alpha = s.Alpha(t), sigma = s.Sigma(t);
+  at::Generator base_gen = at::detail::createCPUGenerator(5);
+  const at::Tensor unguided = SamplePlans(s, zero, state, 5, options, nullptr, base_gen);
+  options.guide_scale = 0.3;
+  for (const char* norm : {"none", "rms"}) {
+    options.guide_norm = norm;
+    FixedGuide guide(g);
+    at::Generator gen = at::detail::createCPUGenerator(5);
+    SamplerCounts counts;
+    const at::Tensor step = (SamplePlans(s, zero, state, 5, options, &guide, gen, &counts) - unguided) /
+                            (0.3 * sigma * sigma / alpha);
+    ASSERT_EQ(counts.guide_rms_by_step.size(), 1U);
+    EXPECT_NEAR(counts.guide_rms_by_step[0], (rms(g[0]) + rms(g[1])) / 2, 1e-3 * rms(g[1])) << norm;
+    for (int p = 0; p < 2; ++p) {
+      const at::Tensor expected = std::string(norm) == "rms" ? g[p] / rms(g[p]) : g[p];
+      EXPECT_TRUE(torch::allclose(step[p], expected, 1e-3, 1e-3 * rms(expected))) << norm << " plan " << p;
+    }
+  }
+  options.guide_norm = "unit";
+  FixedGuide guide(g);
+  at::Generator gen = at::detail::createCPUGenerator(5);
+  RSD_EXPECT_ERROR(SamplePlans(s, zero, state, 5, options, &guide, gen), "plan.guide_norm 'unit' is unknown");
+}
+
 TEST(Sampler, SameGeneratorSeedSamePlans) {
   const NoiseSchedule s(ScheduleOptions{});
   const Denoiser shrink = [](const at::Tensor& x, const at::Tensor&) { return 0.5 * x; };

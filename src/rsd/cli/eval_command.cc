@@ -56,6 +56,7 @@ struct EvalArgs {
   int threads = 0;  // intra-op threads; 0: the cores the side-by-side jobs leave over
   std::string kernels;  // "" : the preset's plan.fused; fused | libtorch
   std::string products;  // "" : the preset's plan.products; fp32 | bf16
+  std::string guide_norm;  // "" : the preset's plan.guide_norm; none | rms
   std::string rank_with;  // another run whose seed-S critic ranks seed S's candidates
   int64_t checkpoint = 0;  // 0: each seed's latest checkpoint; else the one saved at that step
   int jobs = 0;  // (risk, seed) evaluations side by side; 0: as many as the cores hold at --threads each
@@ -246,8 +247,9 @@ void RunBaselineEval(const EvalArgs& args, const std::string& algo, core::Config
   const std::vector<int64_t> seeds = agents::TrainedSeeds(run);
   core::Config env_config = EvalEnvConfig(run, args);
   RSD_CHECK(!args.scale_given && args.candidates == 0 && args.steps == 0 && args.execute == 0 && args.kernels.empty() &&
-                args.rank_with.empty(),
-            "--scale, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's planning settings; "
+                args.rank_with.empty() && args.guide_norm.empty(),
+            "--scale, --guide-norm, --candidates, --steps, --execute, --kernels and --rank-with are RS-Diffuser's "
+            "planning settings; "
             "{} has none", algo);
   RSD_CHECK(!args.calibration,
             "--calibration compares RS-Diffuser's critic quantiles with the returns that followed; {} has no return "
@@ -398,7 +400,9 @@ void RunEval(const EvalArgs& args) {
     if (args.execute > 0) options.execute = args.execute;
     if (!args.kernels.empty()) options.fused = args.kernels == "fused";
     if (!args.products.empty()) options.products = args.products;
+    if (!args.guide_norm.empty()) options.sampler.guide_norm = args.guide_norm;
     agents::CheckPlanProducts(options);
+    diffusion::CheckSamplerOptions(options.sampler);
     nn::SetPlanningProducts(nn::ParseProducts(options.products));  // a CPU without BF16 fails here, not in a job
     // libtorch: the modules on torch's own products too (FastLinear falls back without the kernel).
     if (args.kernels == "libtorch") nn::SetPackedKernel(nn::PackedKernel::kBlas);
@@ -476,6 +480,7 @@ void RunEval(const EvalArgs& args) {
         {"risk", risk_spec},
         {"scale", options.sampler.guide_scale},
         {"sampler", {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}, {"eta", options.sampler.eta}}},
+        {"guide_norm", options.sampler.guide_norm},
         {"candidates", options.candidates},
         {"ranking_critic", args.rank_with.empty() ? args.run : args.rank_with},
         {"ranking_critic_kind", ranking_kind},
@@ -519,6 +524,9 @@ void RegisterEvalCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--risk", args->risks, "risk spec or comma list: cvar:0.05,cvar:0.1,var:0.1,mean,upper:0.1,none")
       ->default_val("cvar:0.1");
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
+  cmd->add_option("--guide-norm", args->guide_norm,
+                  "guidance step: none (the paper's gradient) or rms (each plan's gradient over its RMS; "
+                  "default: the run's plan.guide_norm)");
   cmd->add_option("--episodes", args->episodes, "episodes per seed")->default_val(100)->check(AtLeastOne());
   cmd->add_option("--eval-seed", args->eval_seed, "seed of the evaluation episodes")->default_val(1000);
   cmd->add_option("--candidates", args->candidates, "plans per state ranked by rho (default: preset)")

@@ -46,6 +46,7 @@ struct PlanArgs {
   int count = 64;
   int steps = 20;
   std::string sampler = "ddim";
+  std::string guide_norm;  // empty: the run's plan.guide_norm
   bool scale_given = false, steps_given = false, sampler_given = false, noise_time_given = false;
   std::string out;
   std::string score;
@@ -110,6 +111,7 @@ void RunPlan(const PlanArgs& args) {
   if (args.sampler_given) options.sampler.kind = args.sampler;
   if (args.steps_given) options.sampler.steps = args.steps;
   if (args.scale_given) options.sampler.guide_scale = args.scale;
+  if (!args.guide_norm.empty()) options.sampler.guide_norm = args.guide_norm;
   model.SetPlanOptions(options);
   model.SetInferenceSeed(args.sample_seed);
   agents::PlanResult result;
@@ -177,6 +179,16 @@ void RunPlan(const PlanArgs& args) {
     summary["state"] = args.state;
     summary["scale"] = args.risk == "none" ? 0.0 : options.sampler.guide_scale;  // "none" plans unguided
     summary["sampler"] = {{"kind", options.sampler.kind}, {"steps", options.sampler.steps}};
+    summary["guide_norm"] = options.sampler.guide_norm;
+    // How steep the risk measure's gradient was where it guided (before any normalisation).
+    // One Plan call: the raw gradient's mean RMS over the plans at each sampling step, and overall.
+    const std::vector<double>& by_step = model.counts().guide_rms_by_step;
+    if (!by_step.empty()) {
+      summary["guide_rms_by_step"] = by_step;
+      double sum = 0.0;
+      for (double r : by_step) sum += r;
+      summary["guide_rms_mean"] = sum / static_cast<double>(by_step.size());
+    }
     summary["sample_seed"] = args.sample_seed;
   } else {
     summary["scored"] = args.score;
@@ -214,6 +226,9 @@ void RegisterPlanCommand(CLI::App& app, CommandRegistry& commands) {
   cmd->add_option("--score", args->score, "score the plans in this CSV (plan,frame,s0,…) instead of sampling");
   cmd->add_option("--risk", args->risk, "cvar:A, upper:A, var:A, mean, wang:ETA or none")->default_val("cvar:0.1");
   cmd->add_option("--scale", args->scale, "guidance scale w (default: the run's plan.scale)");
+  cmd->add_option("--guide-norm", args->guide_norm,
+                  "guidance step: none (the paper's gradient) or rms (each plan's gradient over its RMS; "
+                  "default: the run's plan.guide_norm)");
   cmd->add_option("-n", args->count, "number of plans")->default_val(64)->check(AtLeastOne());
   cmd->add_option("--steps", args->steps, "sampling steps (default: the run's plan.steps)")->check(AtLeastOne());
   cmd->add_option("--sampler", args->sampler, "ddim or ddpm (default: the run's plan.sampler)");

@@ -2,22 +2,58 @@
 
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "rsd/core/error.h"
 #include "rsd/diffusion/plan_noising.h"
 
 namespace rsd::diffusion {
+namespace {
 
-at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
-                       const at::Tensor& state, int64_t frames, const SamplerOptions& options,
-                       Guide* guide, at::Generator& generator, SamplerCounts* counts,
-                       const DenoiserVjp* denoiser_vjp) {
+// Each plan's gradient RMS over frames 1…H (frame 0, the condition, carries none), and with
+// `normalize` each plan's gradient divided by it in place. A plain loop: at one plan per decision
+// the tensor ops' dispatch would cost more than the arithmetic. Returns the mean RMS over plans.
+double PlanRms(at::Tensor& grad, bool normalize) {
+  if (grad.scalar_type() != torch::kFloat32 || !grad.is_contiguous()) grad = grad.to(torch::kFloat32).contiguous();
+  const int64_t b = grad.size(0), per_plan = grad.size(1) * grad.size(2);
+  const int64_t entries = std::max<int64_t>((grad.size(1) - 1) * grad.size(2), 1);
+  float* g = grad.data_ptr<float>();
+  double total = 0.0;
+  for (int64_t p = 0; p < b; ++p) {
+    float* row = g + p * per_plan;
+    double squares = 0.0;
+    for (int64_t i = 0; i < per_plan; ++i) squares += static_cast<double>(row[i]) * row[i];
+    const double rms = std::sqrt(squares / static_cast<double>(entries));
+    total += rms;
+    // A plan whose gradient vanishes keeps a zero step rather than a division by zero.
+    if (normalize && rms > 0.0) {
+      const float inverse = static_cast<float>(1.0 / rms);
+      for (int64_t i = 0; i < per_plan; ++i) row[i] *= inverse;
+    }
+  }
+  return b > 0 ? total / static_cast<double>(b) : 0.0;
+}
+
+}  // namespace
+
+void CheckSamplerOptions(const SamplerOptions& options) {
   RSD_CHECK(options.kind == "ddim" || options.kind == "ddpm",
             "sampler '{}' is unknown; use ddim or ddpm", options.kind);
   RSD_CHECK(options.eta >= 0.0 && options.eta <= 1.0, "DDIM eta must lie in [0, 1], got {}", options.eta);
   RSD_CHECK(options.temperature > 0.0, "sampling temperature must be positive, got {}",
             options.temperature);
+  RSD_CHECK(options.guide_norm == "none" || options.guide_norm == "rms",
+            "plan.guide_norm '{}' is unknown; use none (the paper's gradient) or rms (each plan's gradient "
+            "divided by its root mean square)",
+            options.guide_norm);
+}
+
+at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
+                       const at::Tensor& state, int64_t frames, const SamplerOptions& options,
+                       Guide* guide, at::Generator& generator, SamplerCounts* counts,
+                       const DenoiserVjp* denoiser_vjp) {
+  CheckSamplerOptions(options);
   const int64_t b = state.size(0), d = state.size(1);
   const bool guided = guide != nullptr && options.guide_scale != 0.0;
   const bool on_clean_estimate = guided && guide->ReadsCleanEstimate();
@@ -51,6 +87,13 @@ at::Tensor SamplePlans(const NoiseSchedule& schedule, const Denoiser& denoiser,
     } else if (guided) {
       grad = guide->Gradient(x, t_batch).detach();
       if (counts != nullptr) ++counts->guide_calls;
+    }
+    if (guided) {
+      const double rms = PlanRms(grad, options.guide_norm == "rms");
+      if (counts != nullptr) {
+        if (counts->guide_rms_by_step.size() < static_cast<size_t>(options.steps)) counts->guide_rms_by_step.resize(options.steps);
+        counts->guide_rms_by_step[i] += rms;
+      }
     }
 
     torch::NoGradGuard no_grad;

@@ -6,6 +6,13 @@
 // Guidance. DDIM uses the score form ε̂ = ε_θ(x, t) − w·σ(t)·g, equivalent to eq. 2's μ + wΣg up to
 // the step's scale; DDPM applies eq. 2 literally: x_s ~ N(μ_θ + w·Σ·g, Σ).
 //
+// Guidance step (SamplerOptions::guide_norm). "none" (the paper): g as the guide gives it, so one
+// w moves plans by as much as the risk measure's gradient is steep — the CVaR_0.1 of a few lower
+// quantiles and the mean of all of them differ in size, and one shared w is too large for one of
+// them (docs/results/baselines_cpu.md, session 35). "rms": each plan's g divided by its root mean
+// square over the plan's entries (frames 1…H), so w is the step's size in ε units for every risk
+// and only the gradient's direction depends on the measure (normalised gradient ascent).
+//
 //   rsd::diffusion::SamplerOptions options;              // ddim, 20 steps
 //   at::Tensor plans = rsd::diffusion::SamplePlans(schedule, denoiser, state, 33, options, &guide, gen);
 #pragma once
@@ -16,6 +23,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "rsd/diffusion/noise_schedule.h"
 
@@ -49,11 +57,18 @@ struct SamplerOptions {
   double temperature = 1.0;   // scale of the initial noise x_1 ~ N(0, temperature² I)
   double guide_scale = 0.0;   // w
   double clip_x0 = 0.0;       // if > 0, clamp x̂_0 to [−clip, clip] (normalized units)
+  std::string guide_norm = "none";  // none (the paper's g) | rms (g / RMS(g) per plan)
 };
+
+// Checks the sampler's settings name known kinds and lie in range; the message names the setting.
+void CheckSamplerOptions(const SamplerOptions& options);
 
 struct SamplerCounts {
   int64_t denoiser_calls = 0;
   int64_t guide_calls = 0;
+  // Per sampling step i (from the noisiest), Σ over calls of the mean over plans of RMS(g), the
+  // guide's raw gradient before any normalisation: how steep the risk measure is where it guides.
+  std::vector<double> guide_rms_by_step;
 };
 
 // Samples plans [B, frames, D] conditioned on state [B, D]. A guide that ReadsCleanEstimate needs

@@ -286,6 +286,15 @@ class Report {
     return nullptr;
   }
 
+  // A row's training seconds, or for a models_from row whose models it shares (it trained none).
+  std::string RowTrainCost(const SuiteMethod& m, const std::vector<double>& seconds, size_t resumed) const {
+    if (m.models_from.empty()) return TrainCost(seconds, resumed);
+    for (const SuiteMethod& x : spec_.methods) {
+      if (x.name == m.models_from) return "models of " + x.label;
+    }
+    return "models of " + m.models_from;
+  }
+
   std::string Label(const SuiteMethod& m) const {
     std::string label = m.label;
     if (m.privileged) label += " *(privileged: not a standard offline dataset's information)*";
@@ -382,7 +391,7 @@ class Report {
           md += "| " + ValueCell(r, metric, metric == "violations" ? 2 : metric == "violations_100" ? 1 : 2,
                                  best.at(metric), paper, 1) + " ";
         }
-        md += r ? fmt::format("| {:.0f} % | {} |\n", 100 * r->Mean("goal_reached"), TrainCost(r->train_cpu_s, r->train_resumed_seeds.size()))
+        md += r ? fmt::format("| {:.0f} % | {} |\n", 100 * r->Mean("goal_reached"), RowTrainCost(m, r->train_cpu_s, r->train_resumed_seeds.size()))
                 : "| — | — |\n";
       }
       md += "\nViolations: steps inside the risky region per episode, and the same summed over 100 episodes (the "
@@ -858,7 +867,7 @@ class Report {
       for (const auto& s : m.train_set) train_set += (train_set.empty() ? "`" : " `") + s + "`";
       for (const auto& s : m.eval_args) eval_args += (eval_args.empty() ? "`" : " `") + s + "`";
       md += fmt::format("| {} | {} | `{}` | {} | {} | {} | {} | {} | {} |\n", m.label, m.algo, m.config, train_set,
-                        eval_args, step_list, TrainCost(wall, resumed), TrainCost(cpu, resumed),
+                        eval_args, step_list, RowTrainCost(m, wall, resumed), RowTrainCost(m, cpu, resumed),
                         eval_wall.empty() ? "—" : fmt::format("{:.0f}", risk::Mean(eval_wall)));
     }
     md += "\nEach method's algorithm settings as its evaluations record them (CPU-speed variants included); the "

@@ -174,6 +174,27 @@ class Runner {
                 c.method->name, c.task->name, c.config.string(), c.method->config);
     }
     RSD_CHECK(fs::exists(rsd_), "the rsd program {} does not exist", rsd_.string());
+    // A row evaluating another row's models needs them trained here or trained by this run.
+    for (const SuiteCell& c : cells_) {
+      if (c.models_cell_id.empty() || CellFinished(options_.out, c)) continue;
+      const fs::path models = ModelsDir(options_.out, c);
+      const bool selected = CellIndex(c.models_cell_id) < cells_.size();
+      RSD_CHECK(selected || fs::exists(models / "train.json"),
+                "suite cell {} evaluates the models of {} (models_from = \"{}\"), which are not trained yet; select "
+                "that row too (--methods {},{}) or run it first",
+                c.id, c.models_cell_id, c.method->models_from, c.method->models_from, c.method->name);
+      RSD_CHECK(!fs::exists(models / "train.json") || agents::HasCheckpoint(models / fmt::format("seed_{}", c.seed)),
+                "suite cell {} evaluates the models of {}, but that cell keeps no weights (an exported or restored "
+                "cell has none); train it again here (delete {}) or leave row {} out",
+                c.id, c.models_cell_id, models.string(), c.method->name);
+    }
+  }
+
+  size_t CellIndex(const std::string& id) const {
+    for (size_t i = 0; i < cells_.size(); ++i) {
+      if (cells_[i].id == id) return i;
+    }
+    return cells_.size();
   }
 
   // The presets are read once, when a results folder is first run: each is copied to
@@ -262,7 +283,20 @@ class Runner {
         return true;
       }
       if (!fs::exists(dir / "train.json")) {
-        StartTrain(i);
+        if (!c.models_cell_id.empty()) {
+          // Another row's models: wait for them (CheckInputs made sure they are trained here or by
+          // this run), and fail with them.
+          const size_t source = CellIndex(c.models_cell_id);
+          if (source < cells_.size() && failed_cells_.count(source)) {
+            failed_cells_[i] = failed_cells_[source];
+            continue;
+          }
+          if (!fs::exists(ModelsDir(options_.out, c) / "train.json")) continue;
+          ShareModels(c);
+          StartEval(i);
+        } else {
+          StartTrain(i);
+        }
       } else {
         StartEval(i);
       }
@@ -310,9 +344,17 @@ class Runner {
     running_.back().resumed_from_step = resumed_from;
   }
 
-  // `rsd eval` of a cell under the protocol's episodes and seed, single-threaded.
+  // A models_from cell's training record: no training of its own, the models named.
+  void ShareModels(const SuiteCell& c) {
+    const nlohmann::json train = {{"models_from", c.models_cell_id}, {"wall_s", 0.0}, {"cpu_s", 0.0},
+                                  {"resumed_from_step", 0}};
+    core::WriteFileAtomic(CellDir(options_.out, c) / "train.json", train.dump(2) + "\n");
+    std::cout << fmt::format("shared: {} evaluates the models of {}\n", c.id, c.models_cell_id);
+  }
+
+  // `rsd eval` of a cell's models under the protocol's episodes and seed, single-threaded.
   std::vector<std::string> EvalCommand(const SuiteCell& c) const {
-    return {rsd_.string(), "eval", "--run", CellDir(options_.out, c).string(), "--env", c.task->env,
+    return {rsd_.string(), "eval", "--run", ModelsDir(options_.out, c).string(), "--env", c.task->env,
             "--episodes", std::to_string(spec_.protocol.episodes), "--eval-seed",
             std::to_string(spec_.protocol.eval_seed),
             "--jobs", "1", "--threads", "1"};  // the cells are the suite's parallelism
@@ -328,6 +370,8 @@ class Runner {
       if (spec_.protocol.calibration) final_eval.push_back("--calibration");
     }
     final_eval.insert(final_eval.end(), c.method->eval_args.begin(), c.method->eval_args.end());
+    // Another row's models: this row's figures go to its own cell, the models' run is not touched.
+    if (!c.models_cell_id.empty()) final_eval.insert(final_eval.end(), {"--out", (CellDir(options_.out, c) / "eval").string()});
     return final_eval;
   }
 
@@ -337,7 +381,7 @@ class Runner {
     if (!spec_.protocol.calibration || c.method->algo != "rs-diffuser") return false;
     const fs::path dir = CellDir(options_.out, c);
     return !fs::exists(dir / "eval" / "calibration" / (eval::RiskFileStem(spec_.protocol.risks.front()) + ".json")) &&
-           agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed));
+           agents::HasCheckpoint(ModelsDir(options_.out, c) / fmt::format("seed_{}", c.seed));
   }
 
   // The evaluations a finished RS-Diffuser cell still lacks of `[protocol] guidance_scales`: its
@@ -346,8 +390,11 @@ class Runner {
   std::vector<std::vector<std::string>> ScaleEvals(const SuiteCell& c) const {
     std::vector<std::vector<std::string>> commands;
     if (c.method->algo != "rs-diffuser" || spec_.protocol.guidance_scales.empty()) return commands;
+    // A row that sets its own scale (e.g. with another guidance step) is not on the protocol's scale line.
+    const std::vector<std::string>& own = c.method->eval_args;
+    if (std::find(own.begin(), own.end(), "--scale") != own.end()) return commands;
     const fs::path dir = CellDir(options_.out, c);
-    if (!agents::HasCheckpoint(dir / fmt::format("seed_{}", c.seed))) return commands;
+    if (!agents::HasCheckpoint(ModelsDir(options_.out, c) / fmt::format("seed_{}", c.seed))) return commands;
     for (double w : spec_.protocol.guidance_scales) {
       const std::string risk = GuidanceScaleRisk(w, spec_.protocol.risks.front());
       const fs::path out = dir / "eval" / GuidanceScaleDir(w);
@@ -369,7 +416,9 @@ class Runner {
     const fs::path dir = CellDir(options_.out, c);
     const std::vector<std::string> base = EvalCommand(c);
     std::vector<std::vector<std::string>> commands = {FinalEval(c)};
-    const std::vector<int64_t> saved = agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed));
+    // Learning curves are of a row's own training; a models_from row has none.
+    const std::vector<int64_t> saved = c.models_cell_id.empty() ? agents::CheckpointSteps(dir / fmt::format("seed_{}", c.seed))
+                                                                : std::vector<int64_t>{};
     std::vector<int64_t> curve_steps;
     for (double f : spec_.protocol.curve) {
       const int64_t step = NearestCheckpoint(saved, f, c.steps);
@@ -465,6 +514,7 @@ class Runner {
                                  {"eval_args", c.method->eval_args},
                                  {"dataset", DatasetOf(c).path.string()},
                                  {"train", train},
+                                 {"models_from", c.models_cell_id},
                                  {"eval", stage},
                                  {"cpu", cpu_},
                                  {"jobs", options_.jobs}};
@@ -565,6 +615,9 @@ class Runner {
 }  // namespace
 
 fs::path CellDir(const fs::path& out, const SuiteCell& cell) { return out / "cells" / cell.id; }
+fs::path ModelsDir(const fs::path& out, const SuiteCell& cell) {
+  return cell.models_cell_id.empty() ? CellDir(out, cell) : out / "cells" / cell.models_cell_id;
+}
 bool CellFinished(const fs::path& out, const SuiteCell& cell) { return fs::exists(CellDir(out, cell) / "cell.json"); }
 
 SuiteRunSummary RunSuite(const SuiteRunOptions& options) {

@@ -41,6 +41,9 @@ SuiteRunSummary RunSuite(const SuiteRunOptions& options);
 
 // The run directory of a cell, and whether the cell is finished (its cell.json exists).
 std::filesystem::path CellDir(const std::filesystem::path& out, const SuiteCell& cell);
+// Where a cell's trained models are: its own directory, or for a models_from row the same seed's
+// cell of the row it names.
+std::filesystem::path ModelsDir(const std::filesystem::path& out, const SuiteCell& cell);
 bool CellFinished(const std::filesystem::path& out, const SuiteCell& cell);
 
 }  // namespace rsd::suite

@@ -138,7 +138,7 @@ SuiteTask ParseTask(const std::string& name, const toml::table& t) {
 
 SuiteMethod ParseMethod(const std::string& name, const toml::table& t, const std::vector<SuiteTask>& tasks) {
   const std::string where = fmt::format("[methods.{}]", name);
-  CheckKeys(t, where, {"algo", "label", "config", "train_set", "eval_args", "steps", "extra", "privileged"});
+  CheckKeys(t, where, {"algo", "label", "config", "train_set", "eval_args", "steps", "extra", "privileged", "models_from"});
   CheckName(name, "method name");
   SuiteMethod m;
   m.name = name;
@@ -149,7 +149,13 @@ SuiteMethod ParseMethod(const std::string& name, const toml::table& t, const std
             "suite {}: algo '{}' is not one of {} (set `algo` when the row's name is not an algorithm)", where,
             m.algo, fmt::join(algos, ", "));
   m.label = String(t, "label", where, name);
-  m.config = String(t, "config", where, "", true);
+  m.models_from = String(t, "models_from", where, "");
+  // A row that evaluates another row's models takes that row's preset and training (ResolveModelsFrom).
+  m.config = String(t, "config", where, "", m.models_from.empty());
+  RSD_CHECK(m.models_from.empty() || (!t.contains("config") && !t.contains("train_set") && !t.contains("steps")),
+            "suite {}: a row with models_from = \"{}\" evaluates that row's trained models, so it takes that row's "
+            "config, train_set and steps; remove them here (its own settings are eval_args)",
+            where, m.models_from);
   m.train_set = Strings(t, "train_set", where, {});
   m.eval_args = Strings(t, "eval_args", where, {});
   m.extra = Boolean(t, "extra", where, false);
@@ -165,10 +171,34 @@ SuiteMethod ParseMethod(const std::string& name, const toml::table& t, const std
     }
   }
   for (const std::string& arg : m.eval_args) {
-    RSD_CHECK(arg != "--run" && arg != "--env" && arg != "--episodes" && arg != "--eval-seed",
+    RSD_CHECK(arg != "--run" && arg != "--env" && arg != "--episodes" && arg != "--eval-seed" && arg != "--out" &&
+                  arg != "--checkpoint",
               "suite {}: eval_args may not set {}: the suite's protocol sets it for every method", where, arg);
   }
   return m;
+}
+
+// Rows with models_from take the named row's preset, training settings and budgets; the named row
+// must exist, train its own models and run the same algorithm.
+void ResolveModelsFrom(std::vector<SuiteMethod>& methods) {
+  for (SuiteMethod& m : methods) {
+    if (m.models_from.empty()) continue;
+    const auto source = std::find_if(methods.begin(), methods.end(),
+                                     [&](const SuiteMethod& x) { return x.name == m.models_from; });
+    std::vector<std::string> trained;
+    for (const SuiteMethod& x : methods) {
+      if (x.models_from.empty() && x.name != m.name) trained.push_back(x.name);
+    }
+    RSD_CHECK(source != methods.end() && source->models_from.empty(),
+              "suite [methods.{}]: models_from = \"{}\" must name a row that trains its own models: one of {}",
+              m.name, m.models_from, fmt::join(trained, ", "));
+    RSD_CHECK(source->algo == m.algo,
+              "suite [methods.{}]: models_from = \"{}\" names a {} row, but this row's algo is {}; set algo = \"{}\"",
+              m.name, m.models_from, source->algo, m.algo, source->algo);
+    m.config = source->config;
+    m.train_set = source->train_set;
+    m.steps = source->steps;
+  }
 }
 
 // A table's entries in the order the file writes them (toml++ keeps keys sorted): the tables'
@@ -255,6 +285,7 @@ SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_nam
     RSD_CHECK(node->is_table(), "suite [methods]: '{}' must be a table ([methods.{}])", name, name);
     spec.methods.push_back(ParseMethod(name, *node->as_table(), spec.tasks));
   }
+  ResolveModelsFrom(spec.methods);
   return spec;
 }
 
@@ -361,6 +392,7 @@ std::vector<SuiteCell> SuiteCells(const SuiteSpec& spec) {
           c.dataset_id = task.name + "-" + quality;
           c.id = fmt::format("{}/{}/s{}", c.dataset_id, method.name, seed);
           c.config = ResolveTaskPattern(method.config, task.name);
+          if (!method.models_from.empty()) c.models_cell_id = fmt::format("{}/{}/s{}", c.dataset_id, method.models_from, seed);
           cells.push_back(c);
         }
       }

@@ -20,6 +20,9 @@
 //   collect_set = ["sac.initial_alpha=0.1"]
 //   [methods.cql]                    # a table row; `algo` defaults to the row's name
 //   config = "configs/baselines/cql_{task}_cpu.toml"
+//   [methods.rs-diffuser-rms]        # another inference of a row's trained models: trains nothing
+//   models_from = "rs-diffuser"
+//   eval_args = ["--guide-norm", "rms", "--scale", "0.1"]
 //
 // Every key is checked: an unknown one is an error that lists the keys the table takes.
 #pragma once
@@ -58,6 +61,11 @@ struct SuiteMethod {
   // e.g. redrawn penalties). Both are labelled rows; privileged rows never win a column.
   bool extra = false;
   bool privileged = false;
+  // Another row whose trained models this row evaluates under its own eval_args (an inference-time
+  // setting: RS-Diffuser's guidance step, scale, candidates). The row trains nothing: its preset,
+  // train_set and steps are that row's, each cell waits for the same seed's cell of that row, and
+  // the tables compare the two rows on the same models. "" : the row trains its own.
+  std::string models_from;
 };
 
 struct SuiteProtocol {
@@ -107,6 +115,9 @@ struct SuiteCell {
   int64_t steps = 0;
   std::string dataset_id;
   std::filesystem::path config;  // the preset, "{task}" resolved
+  // The cell whose trained models this one evaluates (SuiteMethod::models_from): its id; "" when
+  // the cell trains its own.
+  std::string models_cell_id;
 };
 
 SuiteSpec ParseSuite(const std::string& toml_text, const std::string& source_name);

@@ -67,6 +67,7 @@ RsDiffuserOptions ReadRsDiffuserOptions(core::Config& c) {
   p.sampler.temperature = c.GetDouble("plan.temperature", p.sampler.temperature);
   p.sampler.guide_scale = c.GetDouble("plan.scale", p.sampler.guide_scale);
   p.sampler.clip_x0 = c.GetDouble("plan.clip_x0", p.sampler.clip_x0);
+  p.sampler.guide_norm = c.GetString("plan.guide_norm", p.sampler.guide_norm);
   p.risk = c.GetString("plan.risk", p.risk);
   p.candidates = static_cast<int>(c.GetInt("plan.candidates", p.candidates));
   p.execute = static_cast<int>(c.GetInt("plan.execute", p.execute));

@@ -252,6 +252,7 @@ void RsDiffuser::SetPlanOptions(const PlanOptions& options) {
             "plan.execute (actions run per plan) must lie in [1, horizon = {}], got {}", options_.horizon,
             options.execute);
   CheckPlanProducts(options);
+  diffusion::CheckSamplerOptions(options.sampler);
   // Process-wide (nn/packed_linear.h); throws on a CPU with neither AMX-BF16 nor AVX512-BF16.
   nn::SetPlanningProducts(nn::ParseProducts(options.products));
   plan_options_ = options;
@@ -385,6 +386,9 @@ PlanResult RsDiffuser::Plan(const at::Tensor& observations) {
   counts_.decisions += b;
   counts_.denoiser_calls += sampler_counts.denoiser_calls;
   counts_.guide_calls += sampler_counts.guide_calls;
+  std::vector<double>& rms = counts_.guide_rms_by_step;
+  if (rms.size() < sampler_counts.guide_rms_by_step.size()) rms.resize(sampler_counts.guide_rms_by_step.size());
+  for (size_t i = 0; i < sampler_counts.guide_rms_by_step.size(); ++i) rms[i] += sampler_counts.guide_rms_by_step[i];
   return result;
 }
 

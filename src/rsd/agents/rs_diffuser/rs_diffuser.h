@@ -64,6 +64,7 @@ struct PlanCounts {
   int64_t decisions = 0;
   int64_t denoiser_calls = 0;
   int64_t guide_calls = 0;
+  std::vector<double> guide_rms_by_step;  // per sampling step, Σ over calls (diffusion::SamplerCounts)
   int64_t critic_rank_calls = 0;
 };
 
