@@ -1,4 +1,5 @@
 // `rsd train`: trains RS-Diffuser on a dataset, one model per seed, under one run directory.
+#include <algorithm>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -122,9 +123,43 @@ void CheckSeedDirsFree(const TrainArgs& args, const std::vector<int64_t>& seeds)
 }
 
 // Checks the seed folders and records the run's config, command and data.
+// A resumed run continues the models it holds, whose shape and training law are in their model
+// files: settings outside [train] and [plan] ([model], [diffusion], a baseline's [cql], …) that
+// differ from the run's config.toml would be written into it while the models keep the old ones
+// (session 36: a p = 1 quickstart run resumed with critic_time_power = 3 reported 3). [train] and
+// [plan] may change (more steps, another scale).
+void CheckResumeKeepsTheModel(const TrainArgs& args, const core::Config& config) {
+  const fs::path saved = fs::path(args.out) / "config.toml";
+  if (!args.resume || !fs::exists(saved)) return;
+  const core::Config before = core::Config::FromFile(saved);
+  const core::Config now = core::Config::FromString(config.ResolvedToml(), "the resolved settings");
+  std::vector<std::string> changed;
+  std::vector<std::string> sections = now.Sections();
+  for (const std::string& s : before.Sections()) sections.push_back(s);
+  std::sort(sections.begin(), sections.end());
+  sections.erase(std::unique(sections.begin(), sections.end()), sections.end());
+  for (const std::string& section : sections) {
+    if (section == "train" || section == "plan") continue;
+    const std::vector<std::string> a = before.Assignments(section), b = now.Assignments(section);
+    for (const std::string& assignment : b) {
+      if (std::find(a.begin(), a.end(), assignment) != a.end()) continue;
+      const std::string key = assignment.substr(0, assignment.find('='));
+      // A key the run's config.toml lacks predates it: the model files were read with its default.
+      for (const std::string& old : a) {
+        if (old.rfind(key + "=", 0) == 0) changed.push_back(fmt::format("{} (the run: {})", assignment, old.substr(key.size() + 1)));
+      }
+    }
+  }
+  RSD_CHECK(changed.empty(),
+            "--resume continues the models in {} as they were trained, but this command changes their settings: {}; "
+            "drop those --set / --config differences, or train into a new --out",
+            args.out, fmt::join(changed, ", "));
+}
+
 void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
                    const data::OfflineDataset& dataset) {
   CheckSeedDirsFree(args, seeds);
+  CheckResumeKeepsTheModel(args, config);
   const fs::path run(args.out);
   core::CreateDirectories(run);
   config.WriteResolved(run / "config.toml");

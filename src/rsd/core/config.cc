@@ -343,6 +343,15 @@ std::vector<std::string> Config::Assignments(std::string_view section) const {
   return out;
 }
 
+std::vector<std::string> Config::Sections() const {
+  std::vector<std::string> out;
+  for (const auto& [key, node] : state_->given) {
+    if (node.is_table()) out.emplace_back(key.str());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 std::string Config::ResolvedToml() const {
   std::ostringstream out;
   out << toml::toml_formatter(state_->resolved) << "\n";

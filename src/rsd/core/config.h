@@ -62,6 +62,8 @@ class Config {
   // Every key under `section` (e.g. "env") as "section.key=value" (value in TOML syntax), so one
   // config's settings can be replayed onto another with Override.
   std::vector<std::string> Assignments(std::string_view section) const;
+  // The top-level tables of the given settings ("model", "train", …), in name order.
+  std::vector<std::string> Sections() const;
 
   // Throws rsd::Error naming every key present in the file or overrides that no component read.
   void CheckAllUsed() const;
