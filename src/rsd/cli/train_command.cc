@@ -122,7 +122,6 @@ void CheckSeedDirsFree(const TrainArgs& args, const std::vector<int64_t>& seeds)
   }
 }
 
-// Checks the seed folders and records the run's config, command and data.
 // A resumed run continues the models it holds, whose shape and training law are in their model
 // files: settings outside [train] and [plan] ([model], [diffusion], a baseline's [cql], …) that
 // differ from the run's config.toml would be written into it while the models keep the old ones
@@ -156,6 +155,7 @@ void CheckResumeKeepsTheModel(const TrainArgs& args, const core::Config& config)
             args.out, fmt::join(changed, ", "));
 }
 
+// Checks the seed folders and records the run's config, command and data.
 void PrepareRunDir(const TrainArgs& args, const std::vector<int64_t>& seeds, core::Config& config,
                    const data::OfflineDataset& dataset) {
   CheckSeedDirsFree(args, seeds);
